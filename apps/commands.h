@@ -1,0 +1,24 @@
+// The codedvo subcommands. Each Add*Command registers one CLI11 subcommand whose callback runs
+// the stage and throws codedvo::Error on bad input; main() prints the error.
+#pragma once
+
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace codedvo::apps {
+
+// Shared by all subcommands: what the run records store as info.command.
+struct CommandContext {
+  std::string command_line;  // argv joined by spaces.
+};
+
+// codedvo psf: PSF bank of a phase mask (optics).
+void AddPsfCommand(CLI::App& app, const CommandContext& context);
+
+// codedvo code: coded images from RGB + metric depth (optics).
+void AddCodeCommand(CLI::App& app, const CommandContext& context);
+
+}  // namespace codedvo::apps

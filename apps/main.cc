@@ -1,0 +1,30 @@
+// codedvo: the one command-line entry point. Only this file catches exceptions: it prints one
+// line and exits non-zero.
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/commands.h"
+
+int main(int argc, char** argv) {
+  codedvo::apps::CommandContext context;
+  for (int i = 0; i < argc; ++i)
+    context.command_line += (i ? " " : "") + std::string(argv[i]);
+
+  CLI::App app{"codedvo: coded visual odometry toolkit (CodedVO, RA-L 2024)", "codedvo"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "codedvo 0.1.0");
+  codedvo::apps::AddPsfCommand(app, context);
+  codedvo::apps::AddCodeCommand(app, context);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "codedvo: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,9 @@
+# core: errors, images and their files, strict JSON options, atomic writes, threads, progress,
+# run records. Every module may use it; it uses no other module.
+codedvo_library(codedvo_core
+  SOURCES
+    atomic_file.cc depth_io.cc error.cc image.cc image_io.cc json_fields.cc npy.cc parallel.cc
+    progress.cc run_record.cc
+  DEPS nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE_DEPS PkgConfig::OIIO)
+target_compile_definitions(codedvo_core PRIVATE CODEDVO_VERSION="${PROJECT_VERSION}")

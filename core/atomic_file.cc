@@ -1,0 +1,66 @@
+#include "core/atomic_file.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+#include <thread>
+
+#include "core/error.h"
+
+namespace codedvo {
+namespace {
+
+std::filesystem::path TempSibling(const std::filesystem::path& target) {
+  const auto tick = std::chrono::steady_clock::now().time_since_epoch().count();
+  const size_t thread = std::hash<std::thread::id>()(std::this_thread::get_id());
+  std::ostringstream name;
+  name << "." << target.stem().string() << ".tmp-" << getpid() << "-" << (thread % 100000) << "-"
+       << (tick % 1000000000) << target.extension().string();
+  return target.parent_path() / name.str();
+}
+
+}  // namespace
+
+void WriteFileAtomically(const std::filesystem::path& target,
+                         const std::function<void(const std::filesystem::path& temp)>& write) {
+  std::error_code ec;
+  if (target.has_parent_path()) {
+    std::filesystem::create_directories(target.parent_path(), ec);
+    if (ec) ThrowFileError(target.parent_path(), "cannot create folder: " + ec.message());
+  }
+  const std::filesystem::path temp = TempSibling(target);
+  try {
+    write(temp);
+  } catch (...) {
+    std::filesystem::remove(temp, ec);
+    throw;
+  }
+  std::filesystem::rename(temp, target, ec);
+  if (ec) {
+    std::filesystem::remove(temp, ec);
+    ThrowFileError(target, "cannot move temporary file into place: " + ec.message());
+  }
+}
+
+void WriteTextFileAtomically(const std::filesystem::path& target, const std::string& text) {
+  WriteFileAtomically(target, [&](const std::filesystem::path& temp) {
+    std::ofstream out(temp, std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) ThrowFileError(target, "cannot write file");
+  });
+}
+
+std::string ReadTextFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) ThrowFileError(path, "cannot open file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) ThrowFileError(path, "cannot read file");
+  return text.str();
+}
+
+}  // namespace codedvo

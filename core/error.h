@@ -1,0 +1,26 @@
+// Errors. Every library failure is a codedvo::Error whose message is one line that names the
+// file (or option) and what was wrong with it. Libraries throw; only main() catches, prints the
+// line and exits non-zero.
+#pragma once
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+namespace codedvo {
+
+// The one exception type the project throws on bad input or failed I/O.
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Throws Error("<path>: <message>").
+[[noreturn]] void ThrowFileError(const std::filesystem::path& path, const std::string& message);
+
+// Throws Error(message) unless condition holds.
+inline void Ensure(bool condition, const std::string& message) {
+  if (!condition) throw Error(message);
+}
+
+}  // namespace codedvo

@@ -1,0 +1,33 @@
+// A float image: row-major, channels interleaved (pixel (x, y) channel c at
+// ((y * width + x) * channels + c)). Colour images inside the pipeline are linear radiance.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace codedvo {
+
+struct Image {
+  int width = 0;              // Pixels per row.
+  int height = 0;             // Rows.
+  int channels = 0;           // Interleaved channels per pixel.
+  std::vector<float> pixels;  // width * height * channels values.
+
+  Image() = default;
+  // An image of the given shape, every value set to fill.
+  Image(int width, int height, int channels, float fill = 0.0f);
+
+  // Number of pixels (not values).
+  size_t PixelCount() const { return static_cast<size_t>(width) * height; }
+  bool Empty() const { return pixels.empty(); }
+  // True when width and height match (channels may differ).
+  bool SameSize(const Image& other) const { return width == other.width && height == other.height; }
+  float& At(int x, int y, int c = 0) {
+    return pixels[(static_cast<size_t>(y) * width + x) * channels + c];
+  }
+  float At(int x, int y, int c = 0) const {
+    return pixels[(static_cast<size_t>(y) * width + x) * channels + c];
+  }
+};
+
+}  // namespace codedvo

@@ -1,0 +1,46 @@
+// Image files: PNG (8/16-bit), EXR (half/float, any channel names) and .npy (float32 H x W or
+// H x W x C). Reading returns values as stored, scaled to [0, 1] for integer formats; it never
+// applies a transfer function, so callers decide whether a file is sRGB or linear.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/image.h"
+
+namespace codedvo {
+
+// What a file held, beside its pixels.
+struct ImageFileInfo {
+  int bits_per_channel = 32;               // 8 or 16 for integer files, 16/32 for float.
+  bool floating_point = true;              // EXR and .npy: true. PNG: false.
+  std::vector<std::string> channel_names;  // As stored (EXR), or R, G, B, A / Y.
+};
+
+// Reads an image by extension (.png, .exr, .npy). Throws naming the file if it is missing,
+// corrupt or of another format.
+Image ReadImage(const std::filesystem::path& path, ImageFileInfo* info = nullptr);
+
+// Returns the channels of image named in names, in that order. Throws naming path and the first
+// missing channel.
+Image SelectChannels(const Image& image, const ImageFileInfo& info,
+                     const std::vector<std::string>& names, const std::filesystem::path& path);
+
+struct ImageWriteOptions {
+  int png_bits = 8;  // 8 or 16: PNG sample depth. Values are clamped to [0, 1] and rounded.
+  std::vector<std::string> channel_names;  // EXR channel names; empty means R, G, B(, A) / Y.
+  std::map<std::string, std::string> string_attributes;  // Extra EXR header attributes.
+  std::map<std::string, float> float_attributes;         // Extra EXR header attributes.
+};
+
+// Writes an image by extension (.png, .exr as float32, .npy as float32), atomically. Throws
+// naming the file on failure.
+void WriteImage(const std::filesystem::path& path, const Image& image,
+                const ImageWriteOptions& options = {});
+
+// Lower-case extension with the dot, e.g. ".png".
+std::string LowerExtension(const std::filesystem::path& path);
+
+}  // namespace codedvo

@@ -1,0 +1,127 @@
+#include "core/npy.h"
+
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <numeric>
+#include <regex>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+namespace codedvo {
+namespace {
+
+constexpr char kMagic[] = "\x93NUMPY";
+
+size_t Product(const std::vector<size_t>& shape) {
+  return std::accumulate(shape.begin(), shape.end(), size_t{1}, std::multiplies<size_t>());
+}
+
+std::vector<size_t> ParseShape(const std::string& header, const std::filesystem::path& path) {
+  std::smatch match;
+  if (!std::regex_search(header, match, std::regex(R"('shape'\s*:\s*\(([^)]*)\))"))) {
+    ThrowFileError(path, "npy header has no shape");
+  }
+  std::vector<size_t> shape;
+  std::string dims = match[1];
+  std::stringstream stream(dims);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    const auto first = item.find_first_not_of(" \t");
+    if (first == std::string::npos) continue;
+    try {
+      shape.push_back(std::stoul(item.substr(first)));
+    } catch (const std::exception&) {
+      ThrowFileError(path, "npy header has a bad shape '" + dims + "'");
+    }
+  }
+  return shape;
+}
+
+}  // namespace
+
+NpyArray ReadNpy(const std::filesystem::path& path) {
+  const std::string bytes = ReadTextFile(path);
+  if (bytes.size() < 10 || bytes.compare(0, 6, kMagic, 6) != 0) {
+    ThrowFileError(path, "not a .npy file (bad magic)");
+  }
+  const int major = static_cast<unsigned char>(bytes[6]);
+  size_t header_len = 0;
+  size_t offset = 0;
+  if (major == 1) {
+    header_len = static_cast<unsigned char>(bytes[8]) | (static_cast<unsigned char>(bytes[9]) << 8);
+    offset = 10;
+  } else if (major == 2 || major == 3) {
+    if (bytes.size() < 12) ThrowFileError(path, "truncated .npy header");
+    uint32_t len = 0;
+    std::memcpy(&len, bytes.data() + 8, 4);
+    header_len = len;
+    offset = 12;
+  } else {
+    ThrowFileError(path, "unsupported .npy version " + std::to_string(major));
+  }
+  if (bytes.size() < offset + header_len) ThrowFileError(path, "truncated .npy header");
+  const std::string header = bytes.substr(offset, header_len);
+  offset += header_len;
+
+  std::smatch match;
+  if (!std::regex_search(header, match, std::regex(R"('descr'\s*:\s*'([^']*)')"))) {
+    ThrowFileError(path, "npy header has no dtype");
+  }
+  const std::string descr = match[1];
+  if (std::regex_search(header, std::regex(R"('fortran_order'\s*:\s*True)"))) {
+    ThrowFileError(path, "Fortran-order arrays are not supported (save with C order)");
+  }
+  NpyArray array;
+  array.shape = ParseShape(header, path);
+  const size_t count = Product(array.shape);
+  size_t item_size = 0;
+  if (descr == "<f4" || descr == "=f4" || descr == "f4") {
+    item_size = 4;
+  } else if (descr == "<f8" || descr == "=f8" || descr == "f8") {
+    item_size = 8;
+  } else {
+    ThrowFileError(path, "dtype '" + descr + "' is not supported (need little-endian float32)");
+  }
+  if (bytes.size() < offset + count * item_size) {
+    ThrowFileError(path, "truncated .npy data: expected " + std::to_string(count * item_size) +
+                             " bytes, found " + std::to_string(bytes.size() - offset));
+  }
+  array.values.resize(count);
+  if (item_size == 4) {
+    std::memcpy(array.values.data(), bytes.data() + offset, count * 4);
+  } else {
+    for (size_t i = 0; i < count; ++i) {
+      double v = 0;
+      std::memcpy(&v, bytes.data() + offset + i * 8, 8);
+      array.values[i] = static_cast<float>(v);
+    }
+  }
+  return array;
+}
+
+void WriteNpy(const std::filesystem::path& path, const std::vector<size_t>& shape,
+              const std::vector<float>& values) {
+  Ensure(Product(shape) == values.size(), path.string() + ": npy shape does not match the data");
+  std::string dims;
+  for (size_t d : shape)
+    dims += std::to_string(d) + ",";
+  if (shape.size() > 1) dims.pop_back();
+  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + dims + "), }";
+  // Pad so that the data starts on a 64-byte boundary, header ends with '\n'.
+  const size_t unpadded = 10 + header.size() + 1;
+  header.append((64 - unpadded % 64) % 64, ' ');
+  header.push_back('\n');
+  std::string bytes(kMagic, 6);
+  bytes.push_back(1);
+  bytes.push_back(0);
+  bytes.push_back(static_cast<char>(header.size() & 0xff));
+  bytes.push_back(static_cast<char>(header.size() >> 8));
+  bytes += header;
+  bytes.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
+  WriteTextFileAtomically(path, bytes);
+}
+
+}  // namespace codedvo

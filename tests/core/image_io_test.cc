@@ -1,0 +1,94 @@
+#include "core/image_io.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "core/depth_io.h"
+#include "core/error.h"
+#include "tests/core/test_dir.h"
+
+namespace codedvo {
+namespace {
+
+Image Ramp(int w, int h, int c) {
+  Image image(w, h, c);
+  for (size_t i = 0; i < image.pixels.size(); ++i)
+    image.pixels[i] = (i % 256) / 255.0f;
+  return image;
+}
+
+TEST(ImageIo, Png8RoundTripsAndRoundsToNearest) {
+  testing::TempDir dir;
+  Image image = Ramp(5, 4, 3);
+  image.pixels[0] = 0.6f / 255.0f;  // Rounds up to code 1, truncation would give 0.
+  WriteImage(dir / "a.png", image);
+  ImageFileInfo info;
+  const Image back = ReadImage(dir / "a.png", &info);
+  EXPECT_EQ(info.bits_per_channel, 8);
+  EXPECT_FALSE(info.floating_point);
+  ASSERT_EQ(back.pixels.size(), image.pixels.size());
+  EXPECT_FLOAT_EQ(back.pixels[0], 1.0f / 255.0f);
+  for (size_t i = 1; i < image.pixels.size(); ++i)
+    EXPECT_NEAR(back.pixels[i], image.pixels[i], 1e-6);
+}
+
+TEST(ImageIo, Png16AndExrKeepPrecision) {
+  testing::TempDir dir;
+  Image image(3, 2, 3);
+  for (size_t i = 0; i < image.pixels.size(); ++i)
+    image.pixels[i] = 0.1234567f * (i + 1) / 6.0f;
+  ImageWriteOptions sixteen;
+  sixteen.png_bits = 16;
+  WriteImage(dir / "a.png", image, sixteen);
+  WriteImage(dir / "a.exr", image);
+  const Image png = ReadImage(dir / "a.png");
+  const Image exr = ReadImage(dir / "a.exr");
+  for (size_t i = 0; i < image.pixels.size(); ++i) {
+    EXPECT_NEAR(png.pixels[i], image.pixels[i], 0.5 / 65535.0 + 1e-7);
+    EXPECT_FLOAT_EQ(exr.pixels[i], image.pixels[i]);
+  }
+}
+
+TEST(ImageIo, MissingAndCorruptFilesNameTheFile) {
+  testing::TempDir dir;
+  try {
+    ReadImage(dir / "missing.png");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.png"), std::string::npos);
+  }
+  {
+    std::ofstream out(dir / "corrupt.png", std::ios::binary);
+    out << "\x89PNG\r\n\x1a\n garbage";
+  }
+  EXPECT_THROW(ReadImage(dir / "corrupt.png"), Error);
+  EXPECT_THROW(ReadImage(dir / "a.tiff"), Error);
+}
+
+TEST(ImageIo, WritesNoFileWhenTheWriteFails) {
+  testing::TempDir dir;
+  EXPECT_THROW(WriteImage(dir / "a.bmp", Ramp(2, 2, 3)), Error);
+  EXPECT_EQ(testing::CountEntries(dir.path()), 0);
+}
+
+TEST(DepthIo, Png16UsesTheScaleAndExrUsesChannelZ) {
+  testing::TempDir dir;
+  Image depth(4, 1, 1);
+  depth.pixels = {0.0f, 0.5f, 1.2346f, 6.0f};
+  WriteDepth(dir / "d.png", depth, 5000.0);
+  WriteDepth(dir / "d.exr", depth, 5000.0);
+  const Image png = ReadDepth(dir / "d.png", 5000.0);
+  const Image exr = ReadDepth(dir / "d.exr", 1.0);
+  EXPECT_FLOAT_EQ(png.pixels[2], 6173.0f / 5000.0f);
+  EXPECT_FLOAT_EQ(png.pixels[3], 6.0f);
+  EXPECT_EQ(exr.pixels, depth.pixels);
+  // The same PNG read as NYU (x1000) gives 5x the metres.
+  EXPECT_FLOAT_EQ(ReadDepth(dir / "d.png", 1000.0).pixels[3], 30.0f);
+  // An 8-bit PNG is no depth map.
+  WriteImage(dir / "rgb.png", Ramp(4, 1, 1));
+  EXPECT_THROW(ReadDepth(dir / "rgb.png", 1000.0), Error);
+}
+
+}  // namespace
+}  // namespace codedvo

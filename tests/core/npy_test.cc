@@ -1,0 +1,72 @@
+#include "core/npy.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "core/error.h"
+#include "tests/core/test_dir.h"
+
+namespace codedvo {
+namespace {
+
+TEST(Npy, RoundTripsShapeAndValues) {
+  testing::TempDir dir;
+  const std::vector<float> values = {0.5f, -1.25f, 3.0f, 1e-7f, 42.0f, 0.0f};
+  WriteNpy(dir / "a.npy", {2, 3}, values);
+  const NpyArray array = ReadNpy(dir / "a.npy");
+  EXPECT_EQ(array.shape, (std::vector<size_t>{2, 3}));
+  EXPECT_EQ(array.values, values);
+}
+
+TEST(Npy, ReadsThePublishedCodedvoBank) {
+  const NpyArray bank = ReadNpy(CODEDVO_SHARED_DIR "/reference/codedvo/phasecam-psfs-27.npy");
+  ASSERT_EQ(bank.shape, (std::vector<size_t>{27, 23, 23, 3}));
+  // The README says the B channel of every layer sums to 1.
+  double blue_sum = 0;
+  for (size_t i = 0; i < 23 * 23; ++i)
+    blue_sum += bank.values[i * 3 + 2];
+  EXPECT_NEAR(blue_sum, 1.0, 1e-4);
+}
+
+TEST(Npy, RejectsBadMagicAndTruncation) {
+  testing::TempDir dir;
+  {
+    std::ofstream out(dir / "bad.npy");
+    out << "not numpy at all";
+  }
+  EXPECT_THROW(ReadNpy(dir / "bad.npy"), Error);
+  WriteNpy(dir / "ok.npy", {4, 4}, std::vector<float>(16, 1.0f));
+  std::filesystem::resize_file(dir / "ok.npy", std::filesystem::file_size(dir / "ok.npy") - 8);
+  try {
+    ReadNpy(dir / "ok.npy");
+    FAIL() << "truncated file accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ok.npy"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Npy, RejectsOtherDtypes) {
+  testing::TempDir dir;
+  std::string header = "{'descr': '<i4', 'fortran_order': False, 'shape': (2,), }";
+  header.append(128 - 10 - header.size() - 1, ' ');
+  header.push_back('\n');
+  std::string bytes = std::string("\x93NUMPY\x01\x00", 8);
+  bytes.push_back(static_cast<char>(header.size()));
+  bytes.push_back(0);
+  bytes += header + std::string(8, '\0');
+  {
+    std::ofstream out(dir / "int.npy", std::ios::binary);
+    out << bytes;
+  }
+  try {
+    ReadNpy(dir / "int.npy");
+    FAIL() << "int32 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("<i4"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace codedvo
