@@ -1,5 +1,5 @@
 # optics: PSF banks of phase masks (Fourier optics) and coded-image simulation. Uses core only.
 codedvo_library(codedvo_optics
-  SOURCES placeholder.cc
+  SOURCES psf_bank.cc
   DEPS codedvo_core
   PRIVATE_DEPS PkgConfig::FFTW3F)

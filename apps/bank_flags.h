@@ -1,0 +1,28 @@
+// CLI flags that choose a PSF bank: load one (--bank) or compute one from a phase mask
+// (--height-map / --zernike) with optics parameters from --config and flags. Shared by
+// `codedvo psf` and `codedvo code`.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "optics/psf_bank.h"
+
+namespace CLI {
+class App;
+}
+
+namespace codedvo::apps {
+
+struct BankFlags;  // Defined in bank_flags.cc.
+
+// Registers the mask, aperture and optics-parameter flags on command (each with unit and
+// default in its help) and returns the storage they fill. allow_bank adds --bank FILE.
+std::shared_ptr<BankFlags> AddBankFlags(CLI::App* command, bool allow_bank);
+
+// The bank the flags describe: loaded (.npy/.exr; an .npy takes its depths from the optics
+// parameters) or computed. Throws codedvo::Error naming the file or flag at fault, e.g. when
+// neither a bank nor a mask was given.
+optics::PsfBank ResolveBank(const BankFlags& flags);
+
+}  // namespace codedvo::apps
