@@ -21,4 +21,7 @@ void AddPsfCommand(CLI::App& app, const CommandContext& context);
 // codedvo code: coded images from RGB + metric depth (optics).
 void AddCodeCommand(CLI::App& app, const CommandContext& context);
 
+// codedvo example: a built-in synthetic RGB-D frame written as a sequence folder.
+void AddExampleCommand(CLI::App& app, const CommandContext& context);
+
 }  // namespace codedvo::apps

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "codedvo 0.1.0");
   codedvo::apps::AddPsfCommand(app, context);
   codedvo::apps::AddCodeCommand(app, context);
+  codedvo::apps::AddExampleCommand(app, context);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
