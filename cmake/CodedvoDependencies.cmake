@@ -11,3 +11,16 @@ find_package(nlohmann_json CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Eigen3 CONFIG REQUIRED)
 find_package(GTest CONFIG REQUIRED)
+# OpenCV: only core + imgproc (drawing, colour maps) for the evaluator's figures, used inside .cc
+# files only. Debian's libopencv-imgproc-dev ships neither a CMake config nor a .pc file.
+find_path(OPENCV_INCLUDE_DIR opencv2/imgproc.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_library(OPENCV_CORE_LIBRARY opencv_core REQUIRED)
+find_library(OPENCV_IMGPROC_LIBRARY opencv_imgproc REQUIRED)
+add_library(codedvo_opencv INTERFACE IMPORTED)
+target_include_directories(codedvo_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(codedvo_opencv INTERFACE ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
+# Renderer and scenes: tinygltf (glTF loader), meshoptimizer (EXT_meshopt_compression) and
+# Embree 3 (ray tracing); Debian ships CMake configs for all three.
+find_package(TinyGLTF CONFIG REQUIRED)
+find_package(meshoptimizer CONFIG REQUIRED)
+find_package(embree 3 CONFIG REQUIRED)

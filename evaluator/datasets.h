@@ -1,0 +1,85 @@
+// Readers for the RGB-D datasets the paper uses, giving one list of frame files per sequence:
+// - our sequence folders (DESIGN.md): rgb/, depth/ (EXR metres or PNG x5000), coded folders,
+//   rgb.txt (timestamps of the stems), groundtruth.txt;
+// - TUM RGB-D (Sturm et al., IROS 2012): rgb.txt, depth.txt, groundtruth.txt, associations.txt
+//   (rgb first), depth PNG x5000;
+// - ICL-NUIM in its TUM-compatible form (Handa et al., ICRA 2014): associations.txt lists depth
+//   first, timestamps are frame indices, depth PNG x5000, and the official intrinsics have
+//   fy = -480. With the PNGs one uses fy = +480, which mirrors the camera's y axis, so the
+//   ground truth must be mirrored too: T' = S T S with S = diag(1, -1, 1) (ReflectIclNuim);
+// - CodedVO / NYU folders (Shah et al., RA-L 2024): rgb/, depth/ (PNG x1000 or Blender EXR),
+//   Codedphasecam-27Linear/, frames ordered by stem.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/trajectory.h"
+
+namespace codedvo {
+
+enum class DatasetKind { kAuto, kSequence, kTum, kIclNuim, kCodedVo };
+
+// "auto" | "sequence" | "tum" | "icl-nuim" | "codedvo"; throws naming --dataset otherwise.
+DatasetKind ParseDatasetKind(const std::string& name);
+std::string DatasetKindName(DatasetKind kind);
+
+struct RgbdFrameFiles {
+  std::string stem;             // Depth file stem (the key predictions are matched by).
+  double timestamp_s = 0.0;     // Seconds (ICL-NUIM: the frame index; CodedVO: the index).
+  std::filesystem::path rgb;    // Colour image.
+  std::filesystem::path depth;  // Ground-truth depth.
+  std::filesystem::path coded;  // Coded image; empty where the dataset has none.
+};
+
+struct PinholeIntrinsics {
+  double fx = 0, fy = 0, cx = 0, cy = 0;  // Pixels.
+};
+
+struct RgbdDataset {
+  DatasetKind kind = DatasetKind::kAuto;  // Resolved kind, never kAuto.
+  std::filesystem::path root;
+  std::vector<RgbdFrameFiles> frames;  // In time order.
+  double depth_scale = 5000.0;         // PNG code values per metre.
+  std::filesystem::path groundtruth;   // groundtruth.txt, or empty.
+  bool reflect_ground_truth = false;   // ICL-NUIM: apply ReflectIclNuim to the ground truth.
+  bool has_intrinsics = false;         // Whether intrinsics below are known for the dataset.
+  PinholeIntrinsics intrinsics;        // For use with the PNGs (ICL-NUIM: fy = +480).
+};
+
+// Opens a sequence root. kAuto picks: ICL-NUIM if associations.txt lists depth first, TUM if
+// rgb.txt and depth.txt exist (without rgb/NNNNNN stems of our own), our sequence if camera.json
+// or rgb.txt with rgb/ exists, else CodedVO when rgb/ and depth/ exist. Throws naming the folder
+// or index file:line for a missing folder, a malformed index, or a listed file that is missing.
+RgbdDataset OpenRgbdDataset(const std::filesystem::path& root, DatasetKind kind);
+
+// A TUM index file (rgb.txt, depth.txt): "timestamp path" lines, '#' comments. Throws file:line.
+std::vector<std::pair<double, std::string>> ReadTumIndex(const std::filesystem::path& path);
+
+struct TumAssociationLine {
+  double rgb_timestamp_s = 0.0;
+  std::string rgb;
+  double depth_timestamp_s = 0.0;
+  std::string depth;
+};
+
+// associations.txt: "t1 path1 t2 path2" lines. The depth column is recognised by its path
+// ("depth/..."): rgb-first (TUM associate.py rgb.txt depth.txt) and depth-first (ICL-NUIM) both
+// work. Throws file:line for a wrong field count, a non-number or paths that name neither order.
+std::vector<TumAssociationLine> ReadTumAssociations(const std::filesystem::path& path);
+
+// The ground truth read the ICL-NUIM way: T' = S T S, S = diag(1, -1, 1), on every pose, which is
+// t' = S t and R' = S R S. An involution: applying it twice gives the input back.
+Trajectory ReflectIclNuim(const Trajectory& trajectory);
+
+// The dataset's ground-truth trajectory, reflected for ICL-NUIM. Throws naming the folder when
+// it has no groundtruth.txt.
+Trajectory ReadDatasetGroundTruth(const RgbdDataset& dataset);
+
+// ICL-NUIM intrinsics for its 640x480 PNGs: fx = 481.20, fy = +480.0 (the official value is
+// -480.0), cx = 319.5, cy = 239.5.
+PinholeIntrinsics IclNuimIntrinsics();
+
+}  // namespace codedvo

@@ -1,0 +1,48 @@
+// Result tables from run records ({info, stats} JSON, core/run_record.h): one row per record,
+// one column per statistic, and a source column naming the record file of the row so that every
+// cell can be traced back to the JSON it came from.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace codedvo {
+
+struct ResultRecord {
+  std::filesystem::path path;  // The JSON file.
+  nlohmann::json info;         // Object.
+  nlohmann::json stats;        // Object.
+};
+
+// Reads a record; throws naming the file if it is not JSON or lacks object "info" / "stats".
+ResultRecord ReadResultRecord(const std::filesystem::path& path);
+
+enum class TableFormat { kMarkdown, kLatex, kCsv };
+
+// "md" | "tex" | "csv"; throws naming --format otherwise.
+TableFormat ParseTableFormat(const std::string& name);
+
+struct TableOptions {
+  TableFormat format = TableFormat::kMarkdown;
+  // Stats keys to show, in order ("a.b" reaches into nested objects). Empty: every numeric
+  // top-level stats key, in order of first appearance over the records.
+  std::vector<std::string> columns;
+  int significant_digits = 4;  // printf %.*g digits per cell.
+  // Throws for digits outside 1..17.
+  void Check() const;
+};
+
+// The row label of a record: info.label, else info.method, else the stem of info.est, else the
+// record file's stem.
+std::string RecordLabel(const ResultRecord& record);
+
+// The table text. A missing or non-numeric cell is "-". Markdown and LaTeX escape their special
+// characters; CSV quotes fields with commas or quotes. Throws when records is empty or a named
+// column is in no record.
+std::string FormatResultTable(const std::vector<ResultRecord>& records,
+                              const TableOptions& options);
+
+}  // namespace codedvo
