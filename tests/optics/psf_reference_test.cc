@@ -47,6 +47,24 @@ TEST(PublishedBank, ReproducedFromTrainedHeightMap) {
   const double error = MaxRelativeError(computed, published);
   std::printf("max relative error vs published bank: %.3g\n", error);
   EXPECT_LT(error, 1e-5);
+
+  // The published PSFs are not 180-degree symmetric and not transposition symmetric, so a
+  // flipped or transposed convention would fail the comparison above.
+  PsfBank rotated = computed, transposed = computed;
+  const int k = computed.kernel_size;
+  for (int d = 0; d < computed.DepthCount(); ++d) {
+    for (int r = 0; r < k; ++r) {
+      for (int col = 0; col < k; ++col) {
+        for (int c = 0; c < 3; ++c) {
+          const size_t i = ((static_cast<size_t>(d) * k + r) * k + col) * 3 + c;
+          rotated.values[i] = computed.At(d, k - 1 - r, k - 1 - col, c);
+          transposed.values[i] = computed.At(d, col, r, c);
+        }
+      }
+    }
+  }
+  EXPECT_GT(MaxRelativeError(rotated, published), 1e-2);
+  EXPECT_GT(MaxRelativeError(transposed, published), 1e-2);
 }
 
 }  // namespace
