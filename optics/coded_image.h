@@ -1,0 +1,88 @@
+// Coded-image simulation: blurs a layered scene with a depth-dependent PSF bank.
+//
+// Models (h_k: PSF of bank depth k, channel c of the image uses channel c of the PSF; "*" is a
+// true 2-D convolution out(p) = sum_q h(q) in(p - q), kernel centre at (K/2, K/2); M_k, L_k as
+// in layer_scene.h; I = sum_k M_k L_k):
+// - linear (PhaseCam3D, Wu et al. 2019; CodedVO's gather model):
+//     I_c = sum_k (h_k * I) . M_k
+// - layered, occlusion-aware (Ikoma et al., "Depth from Defocus with Learned Optics", ICCP 2021,
+//   eq. 5), layers ordered far to near:
+//     E_k = h_k * sum_{k' not nearer than k} M_k'
+//     I_c = sum_k [h_k * (L_k . M_k)] / E_k . prod_{k' nearer than k} (1 - [h_k' * M_k'] / E_k')
+//   evaluated far to near as S <- A_k / E_k + (1 - B_k / E_k) S. Where E_k < kEnergyFloor times
+//   the PSF's sum, A_k and B_k are at most that small too and layer k is skipped at that pixel;
+//   B_k / E_k is clamped to [0, 1] and A_k / E_k to >= 0 (FFT round-off). For a uniform
+//   radiance the layered model returns that radiance exactly, whatever the occlusions.
+// Both models use overlap-save FFT convolution on N x N tiles (valid N - K + 1 outputs each);
+// per tile only layers with non-zero masks in the tile's input region (layered) or output
+// region (linear) are transformed. Outside the image, values are zero or mirrored (reflect: the
+// edge pixel is not repeated, ...cba|abc...|cba...).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "core/image.h"
+#include "optics/layer_scene.h"
+#include "optics/psf_bank.h"
+
+namespace codedvo::optics {
+
+enum class CodingModel { kLinear, kLayered };
+enum class BorderMode { kZero, kReflect };
+
+// "linear" / "layered"; throws naming the value otherwise.
+CodingModel ParseCodingModel(const std::string& name);
+std::string CodingModelName(CodingModel model);
+// "zero" / "reflect"; throws naming the value otherwise.
+BorderMode ParseBorderMode(const std::string& name);
+std::string BorderModeName(BorderMode border);
+
+// Relative threshold on E_k (see the header comment).
+inline constexpr double kEnergyFloor = 1e-5;
+
+struct CodedImageOptions {
+  // Image formation model.
+  CodingModel model = CodingModel::kLinear;
+  // Values outside the image.
+  BorderMode border = BorderMode::kZero;
+  // Tile FFT size N; 0 chooses the smallest power of two >= max(64, 4 (K - 1)). Otherwise it
+  // must be >= 2 K - 1.
+  int fft_size = 0;
+  // FFTW_MEASURE planning (about a second more to build, faster frames) instead of ESTIMATE.
+  bool measure_plans = false;
+  // Throws codedvo::Error naming the field that is wrong.
+  void Check() const;
+};
+
+// A simulator for one (bank, image size, options): FFT plans and PSF spectra are computed once
+// here. Simulate is const and may be called from several threads at once.
+class CodedImageSimulator {
+ public:
+  // Throws if the bank fails PsfBank::Check, the size is not positive or options are bad.
+  CodedImageSimulator(const PsfBank& bank, int width, int height, const CodedImageOptions& options);
+  ~CodedImageSimulator();
+  CodedImageSimulator(CodedImageSimulator&&) noexcept;
+  CodedImageSimulator& operator=(CodedImageSimulator&&) noexcept;
+
+  // The coded RGB image (linear, same size as the scene) of scene, whose layers are the bank's
+  // depths (index 0 nearest). num_threads tiles run in parallel (<= 0: all cores). Throws if
+  // the scene's size or layer count differ from the simulator's.
+  Image Simulate(const LayerScene& scene, int num_threads) const;
+
+  int width() const;
+  int height() const;
+  // The tile FFT size N in use.
+  int fft_size() const;
+  const CodedImageOptions& options() const;
+
+  struct Impl;  // Opaque: plans, spectra (defined in coded_image.cc).
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+// The tile FFT size chosen for kernel size K when options.fft_size is 0.
+int AutomaticFftSize(int kernel_size);
+
+}  // namespace codedvo::optics

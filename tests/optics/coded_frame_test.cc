@@ -1,0 +1,223 @@
+// File-level coding: colour linearisation and rounding, layer-stack EXRs, size checks; sensor
+// noise determinism and statistics.
+#include "optics/coded_frame.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/depth_io.h"
+#include "core/error.h"
+#include "core/image_io.h"
+#include "optics/sensor_noise.h"
+#include "tests/core/test_dir.h"
+#include "tests/optics/coded_test_util.h"
+
+namespace codedvo::optics {
+namespace {
+
+// A fraction kStay of the light stays, the rest moves one pixel right: on a 0/1 column pattern
+// the odd columns become kStay.
+constexpr double kStay = 76.8 / 255.0;
+
+PsfBank TwoTapBank() {
+  return testing::MakeBank({1.0, 2.0}, 3, [](int, int row, int col, int) {
+    return row != 1 || col == 0 ? 0.0 : (col == 1 ? kStay : 1.0 - kStay);
+  });
+}
+
+void WriteColumns(const std::filesystem::path& rgb, const std::filesystem::path& depth) {
+  Image image(8, 4, 3);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 8; ++x)
+      for (int c = 0; c < 3; ++c)
+        image.At(x, y, c) = x % 2 ? 1.0f : 0.0f;
+  WriteImage(rgb, image);
+  WriteDepth(depth, Image(8, 4, 1, 1.5f), 5000);
+}
+
+int CodedValue(const std::filesystem::path& rgb, const std::filesystem::path& depth,
+               const std::filesystem::path& out, Colorspace colorspace) {
+  const PsfBank bank = TwoTapBank();
+  CodeFrameOptions options;
+  options.colorspace = colorspace;
+  const CodedImageSimulator sim(bank, 8, 4, options.simulation);
+  CodeFrame(sim, bank, {rgb, depth, {}, "f"}, options, out, 1);
+  const Image coded = ReadImage(out);
+  return static_cast<int>(std::lround(coded.At(3, 1, 0) * 255));
+}
+
+// Blurring in linear light: 0 and 255 mix to linear kStay = 0.3012, sRGB 0.5850 * 255 = 149.2
+// -> 149. CodedVO's raw blurring (srgb-as-linear) gives 76.8, which we round to 77 (truncation
+// would give 76).
+TEST(CodeFrame, LinearisesSrgbAndRounds) {
+  testing::TempDir dir;
+  WriteColumns(dir / "rgb.png", dir / "depth.png");
+  EXPECT_EQ(CodedValue(dir / "rgb.png", dir / "depth.png", dir / "a.png", Colorspace::kSrgb), 149);
+  EXPECT_EQ(
+      CodedValue(dir / "rgb.png", dir / "depth.png", dir / "b.png", Colorspace::kSrgbAsLinear), 77);
+  // EXR output stays linear.
+  const PsfBank bank = TwoTapBank();
+  CodeFrameOptions options;
+  const CodedImageSimulator sim(bank, 8, 4, options.simulation);
+  CodeFrame(sim, bank, {dir / "rgb.png", dir / "depth.png", {}, "f"}, options, dir / "c.exr", 1);
+  EXPECT_NEAR(ReadImage(dir / "c.exr").At(3, 2, 1), kStay, 1e-6);
+}
+
+TEST(CodeFrame, MismatchedSizesNameTheFile) {
+  testing::TempDir dir;
+  WriteImage(dir / "rgb.png", Image(8, 4, 3, 0.5f));
+  WriteDepth(dir / "depth.exr", Image(7, 4, 1, 1.0f), 1);
+  const PsfBank bank = TwoTapBank();
+  try {
+    ReadFrameScene({dir / "rgb.png", dir / "depth.exr", {}, "f"}, {}, bank);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("depth.exr: depth is 7x4 but the RGB image"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// layers/NNNNNN.exr: A.k coverage and R.k G.k B.k radiance per bank layer.
+TEST(CodeFrame, ReadsLayerStacksAndRejectsBadOnes) {
+  testing::TempDir dir;
+  const int w = 6, h = 5, layers = 2;
+  Image stack(w, h, 4 * layers);
+  ImageWriteOptions write;
+  for (int k = 0; k < layers; ++k)
+    for (const char* p : {"A", "R", "G", "B"})
+      write.channel_names.push_back(std::string(p) + "." + std::to_string(k));
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const float a = x < 3 ? 1.0f : 0.25f;
+      const float values[8] = {a, 0.1f, 0.2f, 0.3f, 1 - a, 0.4f, 0.5f, 0.6f};
+      for (int i = 0; i < 8; ++i)
+        stack.At(x, y, i) = values[i];
+    }
+  }
+  WriteImage(dir / "layers.exr", stack, write);
+  const LayerScene scene = ReadLayerStack(dir / "layers.exr", layers);
+  ASSERT_EQ(scene.width(), w);
+  EXPECT_FLOAT_EQ(scene.Mask(0, 4), 0.25f);
+  EXPECT_FLOAT_EQ(scene.Mask(1, 4), 0.75f);
+  EXPECT_FLOAT_EQ(scene.Radiance(1, 4, 2), 0.6f);
+  EXPECT_NEAR(scene.Composite().At(4, 0, 0), 0.25f * 0.1f + 0.75f * 0.4f, 1e-6);
+  // The layered model uses the stack, not the depth map.
+  CodeFrameOptions options;
+  options.simulation.model = CodingModel::kLayered;
+  WriteDepth(dir / "depth.exr", Image(w, h, 1, 100.0f), 1);
+  WriteImage(dir / "rgb.exr", Image(w, h, 3, 0.9f));
+  const PsfBank bank = TwoTapBank();
+  const LayerScene used =
+      ReadFrameScene({dir / "rgb.exr", dir / "depth.exr", dir / "layers.exr", "f"}, options, bank);
+  EXPECT_FALSE(used.HasLabels());
+  EXPECT_FLOAT_EQ(used.Mask(0, 0), 1.0f);
+  // Three layers expected but the file has two: error naming the missing channel.
+  try {
+    ReadLayerStack(dir / "layers.exr", 3);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("layers.exr: no channel A.2"), std::string::npos)
+        << e.what();
+  }
+  // One layer expected: channel A.1 names a layer beyond the bank.
+  EXPECT_THROW(ReadLayerStack(dir / "layers.exr", 1), Error);
+  // Coverage outside [0, 1].
+  stack.At(0, 0, 0) = 2.0f;
+  WriteImage(dir / "bad.exr", stack, write);
+  EXPECT_THROW(ReadLayerStack(dir / "bad.exr", layers), Error);
+}
+
+TEST(CodeFrame, OptionsFromJsonRejectUnknownKeys) {
+  CodeFrameOptions options;
+  options.ReadJson({{"model", "layered"}, {"noise", {{"model", "gaussian"}, {"sigma", 0.02}}}},
+                   "c.json");
+  EXPECT_EQ(options.simulation.model, CodingModel::kLayered);
+  EXPECT_EQ(options.noise.model, NoiseModel::kGaussian);
+  EXPECT_DOUBLE_EQ(options.noise.gaussian_sigma, 0.02);
+  try {
+    options.ReadJson({{"modle", "linear"}}, "c.json");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("modle"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("c.json"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(options.ReadJson({{"png_bits", 12}}, "c.json"), Error);
+}
+
+double Mean(const std::vector<float>& v) {
+  double s = 0;
+  for (float x : v)
+    s += x;
+  return s / v.size();
+}
+
+double Variance(const std::vector<float>& v) {
+  const double m = Mean(v);
+  double s = 0;
+  for (float x : v)
+    s += (x - m) * (x - m);
+  return s / (v.size() - 1);
+}
+
+TEST(SensorNoise, DeterministicPerSeedAndFrame) {
+  SensorNoiseOptions options;
+  options.model = NoiseModel::kPoissonGaussian;
+  options.seed = 7;
+  Image a(50, 40, 3, 0.3f), b = a, c = a, d = a;
+  AddSensorNoise(options, FrameKey("000001"), &a);
+  AddSensorNoise(options, FrameKey("000001"), &b);
+  AddSensorNoise(options, FrameKey("000002"), &c);
+  options.seed = 8;
+  AddSensorNoise(options, FrameKey("000001"), &d);
+  EXPECT_EQ(a.pixels, b.pixels);
+  EXPECT_NE(a.pixels, c.pixels);
+  EXPECT_NE(a.pixels, d.pixels);
+  // The generator is a pure function of its inputs: pinned values guard against accidental
+  // changes (which would silently change every noisy dataset).
+  EXPECT_EQ(CounterRng(1).Bits(0), 627405149472732430ull);
+  EXPECT_NE(CounterRng(1).Bits(0), CounterRng(2).Bits(0));
+  options.model = NoiseModel::kNone;
+  Image e(4, 4, 3, 0.3f);
+  AddSensorNoise(options, 1, &e);
+  EXPECT_EQ(e.pixels, Image(4, 4, 3, 0.3f).pixels);
+}
+
+TEST(SensorNoise, GaussianAndPoissonGaussianStatistics) {
+  const int n = 200000;
+  SensorNoiseOptions options;
+  options.model = NoiseModel::kGaussian;
+  options.gaussian_sigma = 0.05;
+  Image g(n, 1, 1, 0.5f);
+  AddSensorNoise(options, 3, &g);
+  EXPECT_NEAR(Mean(g.pixels), 0.5, 4 * 0.05 / std::sqrt(n));
+  EXPECT_NEAR(std::sqrt(Variance(g.pixels)), 0.05, 0.05 * 0.01);
+
+  // Large lambda (PTRS branch): mean v, variance (v W + read^2) / W^2.
+  options.model = NoiseModel::kPoissonGaussian;
+  options.full_well_electrons = 1000;
+  options.read_noise_electrons = 5;
+  Image p(n, 1, 1, 0.3f);
+  AddSensorNoise(options, 4, &p);
+  const double var = (300.0 + 25.0) / 1e6;
+  EXPECT_NEAR(Mean(p.pixels), 0.3, 4 * std::sqrt(var / n));
+  EXPECT_NEAR(Variance(p.pixels) / var, 1.0, 0.02);
+
+  // Small lambda (multiplication branch), no read noise: integer electron counts, Poisson(2).
+  options.read_noise_electrons = 0;
+  Image s(n, 1, 1, 0.002f);
+  AddSensorNoise(options, 5, &s);
+  EXPECT_NEAR(Mean(s.pixels) * 1000, 2.0, 4 * std::sqrt(2.0 / n));
+  EXPECT_NEAR(Variance(s.pixels) * 1e6 / 2.0, 1.0, 0.03);
+  int zeros = 0;
+  for (float v : s.pixels) {
+    const double e = v * 1000.0;
+    ASSERT_NEAR(e, std::round(e), 1e-3);
+    zeros += e < 0.5;
+  }
+  EXPECT_NEAR(zeros / static_cast<double>(n), std::exp(-2.0), 0.005);  // P(0) = e^-2.
+}
+
+}  // namespace
+}  // namespace codedvo::optics
