@@ -22,6 +22,7 @@ enable_testing()
 # the other modules. Stages talk through files.
 add_subdirectory(core)
 add_subdirectory(optics)
+add_subdirectory(scenes)
 add_subdirectory(evaluator)
 add_subdirectory(apps)
 add_subdirectory(tests)

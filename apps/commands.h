@@ -24,4 +24,7 @@ void AddCodeCommand(CLI::App& app, const CommandContext& context);
 // codedvo example: a built-in synthetic RGB-D frame written as a sequence folder.
 void AddExampleCommand(CLI::App& app, const CommandContext& context);
 
+// codedvo scene info|export: inspect or export glTF / builtin scenes (scenes).
+void AddSceneCommand(CLI::App& app, const CommandContext& context);
+
 }  // namespace codedvo::apps

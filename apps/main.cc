@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   codedvo::apps::AddPsfCommand(app, context);
   codedvo::apps::AddCodeCommand(app, context);
   codedvo::apps::AddExampleCommand(app, context);
+  codedvo::apps::AddSceneCommand(app, context);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
