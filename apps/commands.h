@@ -24,6 +24,15 @@ void AddCodeCommand(CLI::App& app, const CommandContext& context);
 // codedvo example: a built-in synthetic RGB-D frame written as a sequence folder.
 void AddExampleCommand(CLI::App& app, const CommandContext& context);
 
+// codedvo eval ate|rpe|depth: trajectory and depth-map errors (evaluator).
+void AddEvalCommand(CLI::App& app, const CommandContext& context);
+
+// codedvo table: merge result records into Markdown / LaTeX / CSV tables (evaluator).
+void AddTableCommand(CLI::App& app, const CommandContext& context);
+
+// codedvo plot trajectory|depth: benchmark figures (evaluator).
+void AddPlotCommand(CLI::App& app, const CommandContext& context);
+
 // codedvo scene info|export: inspect or export glTF / builtin scenes (scenes).
 void AddSceneCommand(CLI::App& app, const CommandContext& context);
 

@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
   codedvo::apps::AddPsfCommand(app, context);
   codedvo::apps::AddCodeCommand(app, context);
   codedvo::apps::AddExampleCommand(app, context);
+  codedvo::apps::AddEvalCommand(app, context);
+  codedvo::apps::AddTableCommand(app, context);
+  codedvo::apps::AddPlotCommand(app, context);
   codedvo::apps::AddSceneCommand(app, context);
   try {
     app.parse(argc, argv);

@@ -17,9 +17,10 @@ bool IsDepthExtension(const std::string& ext) {
   return ext == ".exr" || ext == ".png" || ext == ".npy";
 }
 
-std::map<std::string, std::filesystem::path> ByStem(const std::filesystem::path& dir) {
+std::map<std::string, std::filesystem::path> ByStem(const std::vector<std::filesystem::path>& files,
+                                                    const std::filesystem::path& dir) {
   std::map<std::string, std::filesystem::path> by_stem;
-  for (const auto& path : ListDepthFiles(dir)) {
+  for (const auto& path : files) {
     const std::string stem = path.stem().string();
     auto [it, inserted] = by_stem.emplace(stem, path);
     if (!inserted) {
@@ -77,14 +78,20 @@ std::vector<DepthFilePair> PairDepthFiles(const std::filesystem::path& gt,
     ListDepthFiles(pred);
     return {{pred.stem().string(), gt, pred}};
   }
-  const auto gt_by_stem = ByStem(gt);
-  const auto pred_by_stem = ByStem(pred);
+  return PairDepthFileList(ListDepthFiles(gt), gt.string(), pred);
+}
+
+std::vector<DepthFilePair> PairDepthFileList(const std::vector<std::filesystem::path>& gt_files,
+                                             const std::string& gt_name,
+                                             const std::filesystem::path& pred) {
+  const auto gt_by_stem = ByStem(gt_files, gt_name);
+  const auto pred_by_stem = ByStem(ListDepthFiles(pred), pred);
   std::vector<DepthFilePair> pairs;
   for (const auto& [stem, pred_path] : pred_by_stem) {
     const auto it = gt_by_stem.find(stem);
     if (it == gt_by_stem.end()) {
       ThrowFileError(pred_path,
-                     "prediction has no ground truth with stem '" + stem + "' in " + gt.string());
+                     "prediction has no ground truth with stem '" + stem + "' in " + gt_name);
     }
     pairs.push_back({stem, it->second, pred_path});
   }

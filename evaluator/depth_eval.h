@@ -27,6 +27,12 @@ std::vector<std::filesystem::path> ListDepthFiles(const std::filesystem::path& d
 std::vector<DepthFilePair> PairDepthFiles(const std::filesystem::path& gt,
                                           const std::filesystem::path& pred);
 
+// As PairDepthFiles, with the ground truth given as a file list (e.g. a dataset's depth frames);
+// gt_name names it in errors.
+std::vector<DepthFilePair> PairDepthFileList(const std::vector<std::filesystem::path>& gt_files,
+                                             const std::string& gt_name,
+                                             const std::filesystem::path& pred);
+
 struct DepthEvalOptions {
   DepthMetricOptions metrics;        // Valid range and l1_lt3 limit.
   double gt_depth_scale = 1000.0;    // PNG code values per metre of the ground truth.

@@ -1,6 +1,7 @@
 #include "evaluator/result_table.h"
 
 #include <cstdio>
+#include <set>
 #include <sstream>
 
 #include "core/error.h"
@@ -34,7 +35,7 @@ std::string Cell(const ResultRecord& record, const std::string& key, int digits)
 std::string EscapeMarkdown(const std::string& text) {
   std::string out;
   for (char c : text) {
-    if (c == '|' || c == '\\' || c == '*' || c == '_') out += '\\';
+    if (c == '|' || c == '\\') out += '\\';
     out += c;
   }
   return out;
@@ -80,17 +81,44 @@ std::string EscapeCsv(const std::string& text) {
   return out + "\"";
 }
 
+// Known figures first, in the order of the paper's tables; other numeric keys follow
+// alphabetically.
 std::vector<std::string> DefaultColumns(const std::vector<ResultRecord>& records) {
-  std::vector<std::string> columns;
+  const std::vector<std::string> preferred = {"ate_rmse",
+                                              "ate_mean",
+                                              "ate_median",
+                                              "ate_std",
+                                              "ate_min",
+                                              "ate_max",
+                                              "scale",
+                                              "rpe_trans_rmse",
+                                              "rpe_trans_mean",
+                                              "rpe_trans_median",
+                                              "rpe_rot_deg_rmse",
+                                              "rpe_rot_deg_mean",
+                                              "rpe_rot_deg_median",
+                                              "delta1",
+                                              "delta2",
+                                              "delta3",
+                                              "abs_rel",
+                                              "sq_rel",
+                                              "rmse",
+                                              "rmse_log",
+                                              "l1",
+                                              "l1_lt3",
+                                              "pairs",
+                                              "frames"};
+  std::set<std::string> numeric;
   for (const ResultRecord& r : records) {
     for (const auto& [key, value] : r.stats.items()) {
-      if (!value.is_number()) continue;
-      bool seen = false;
-      for (const std::string& c : columns)
-        seen = seen || c == key;
-      if (!seen) columns.push_back(key);
+      if (value.is_number()) numeric.insert(key);
     }
   }
+  std::vector<std::string> columns;
+  for (const std::string& key : preferred) {
+    if (numeric.erase(key)) columns.push_back(key);
+  }
+  columns.insert(columns.end(), numeric.begin(), numeric.end());
   return columns;
 }
 

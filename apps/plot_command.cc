@@ -1,0 +1,240 @@
+// codedvo plot trajectory | depth: the benchmark's figures (evaluator/plots.h). Each writes a
+// PNG and its run record beside it (same stem, .json).
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/commands.h"
+#include "apps/eval_inputs.h"
+#include "core/depth_io.h"
+#include "core/error.h"
+#include "core/image_io.h"
+#include "core/run_record.h"
+#include "core/srgb.h"
+#include "evaluator/datasets.h"
+#include "evaluator/plots.h"
+#include "evaluator/trajectory_metrics.h"
+
+namespace codedvo::apps {
+namespace fs = std::filesystem;
+namespace {
+
+struct TrajectoryPlotFlags {
+  fs::path gt, out;
+  std::vector<fs::path> est;
+  std::vector<std::string> labels;
+  std::string align = "se3";
+  double max_diff_s = 0.02;
+  double offset_s = 0.0;
+  bool icl_nuim = false;
+  TrajectoryPlotOptions plot;
+};
+
+void RunTrajectoryPlot(const TrajectoryPlotFlags& flags, const CommandContext& context) {
+  if (!flags.labels.empty() && flags.labels.size() != flags.est.size()) {
+    throw Error("--label: give one label per --est (" + std::to_string(flags.est.size()) +
+                "), got " + std::to_string(flags.labels.size()));
+  }
+  AteOptions options;
+  options.align = ParseAlignmentMode(flags.align);
+  options.association = {flags.max_diff_s, flags.offset_s};
+  options.Check();
+  flags.plot.Check();
+  const Trajectory gt = LoadGroundTruth(flags.gt, flags.icl_nuim);
+  Eigen::Matrix3Xd gt_positions(3, static_cast<int>(gt.size()));
+  for (size_t i = 0; i < gt.size(); ++i)
+    gt_positions.col(static_cast<int>(i)) = gt.poses[i].translation_m;
+  std::vector<TrajectoryPlotSeries> series;
+  RunRecord record;
+  record.info = {{"stage", "plot trajectory"}, {"gt", flags.gt.string()},
+                 {"align", flags.align},       {"max_diff_s", flags.max_diff_s},
+                 {"offset_s", flags.offset_s}, {"icl_nuim", flags.icl_nuim},
+                 {"out", flags.out.string()}};
+  for (size_t i = 0; i < flags.est.size(); ++i) {
+    const Trajectory est = LoadEstimate(flags.est[i]);
+    const AteResult ate = ComputeAte(gt, est, options);
+    TrajectoryPlotSeries s;
+    s.label = flags.labels.empty() ? flags.est[i].stem().string() : flags.labels[i];
+    s.positions_m = ate.est_aligned_positions_m;
+    s.timestamps_s = ate.timestamps_s;
+    s.ate_m = ate.errors_m;
+    s.ate_rmse_m = ate.stats.rmse;
+    record.info["est"].push_back(flags.est[i].string());
+    record.stats["estimates"].push_back(
+        {{"label", s.label}, {"ate_rmse", ate.stats.rmse}, {"pairs", ate.association.matched}});
+    series.push_back(std::move(s));
+  }
+  WriteTrajectoryPlot(flags.out, gt_positions, series, flags.plot);
+  WriteRunRecord(RecordPathFor(flags.out), context.command_line, record);
+  std::printf("wrote %s\n", flags.out.string().c_str());
+}
+
+struct DepthPlotFlags {
+  fs::path gt, rgb, coded, out;
+  std::vector<std::string> preds;  // LABEL=PATH
+  std::vector<std::string> stems;
+  double depth_scale = 5000.0;
+  double pred_depth_scale = 0.0;  // 0: same as depth_scale.
+  DepthGridOptions grid;
+};
+
+// The file for stem in a folder (any of the extensions), or the path itself if it is a file.
+fs::path FileForStem(const fs::path& dir_or_file, const std::string& stem,
+                     const std::string& what) {
+  if (fs::is_regular_file(dir_or_file)) return dir_or_file;
+  if (!fs::is_directory(dir_or_file))
+    ThrowFileError(dir_or_file, what + ": no such file or folder");
+  for (const char* ext : {".png", ".exr", ".npy", ".jpg"}) {
+    const fs::path candidate = dir_or_file / (stem + ext);
+    if (fs::is_regular_file(candidate)) return candidate;
+  }
+  ThrowFileError(dir_or_file, what + ": no file for frame " + stem);
+}
+
+// Colour for display: PNG values as stored (sRGB), float files are linear and get encoded.
+Image DisplayImage(const fs::path& path) {
+  ImageFileInfo info;
+  Image image = ReadImage(path, &info);
+  if (info.floating_point) {
+    for (float& v : image.pixels)
+      v = LinearToSrgb(std::clamp(v, 0.0f, 1.0f));
+  }
+  if (image.channels == 2 || image.channels > 3) {
+    Image rgb(image.width, image.height, 3);
+    for (int y = 0; y < image.height; ++y)
+      for (int x = 0; x < image.width; ++x)
+        for (int c = 0; c < 3; ++c)
+          rgb.At(x, y, c) = image.At(x, y, std::min(c, image.channels - 1));
+    return rgb;
+  }
+  return image;
+}
+
+void RunDepthPlot(const DepthPlotFlags& flags, const CommandContext& context) {
+  flags.grid.Check();
+  Ensure(flags.depth_scale > 0, "--depth-scale must be positive");
+  std::vector<std::pair<std::string, fs::path>> preds;
+  for (const std::string& spec : flags.preds) {
+    const size_t eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size()) {
+      throw Error("--pred: expected LABEL=PATH, got '" + spec + "'");
+    }
+    preds.emplace_back(spec.substr(0, eq), spec.substr(eq + 1));
+  }
+  fs::path gt = flags.gt, rgb = flags.rgb, coded = flags.coded;
+  double gt_scale = flags.depth_scale;
+  std::vector<std::string> stems = flags.stems;
+  std::map<std::string, RgbdFrameFiles> dataset_frames;
+  if (fs::is_directory(gt) &&
+      (fs::is_directory(gt / "depth") || fs::is_regular_file(gt / "associations.txt"))) {
+    const RgbdDataset dataset = OpenRgbdDataset(gt, DatasetKind::kAuto);
+    gt_scale = dataset.depth_scale;
+    for (const auto& f : dataset.frames)
+      dataset_frames[f.stem] = f;
+    if (stems.empty()) stems.push_back(dataset.frames.front().stem);
+  }
+  if (stems.empty()) stems.push_back(fs::is_regular_file(gt) ? gt.stem().string() : "000000");
+  const double pred_scale = flags.pred_depth_scale > 0 ? flags.pred_depth_scale : gt_scale;
+  std::vector<DepthGridColumn> columns;
+  auto add_column = [&](const std::string& title, bool is_depth, auto file_of) {
+    DepthGridColumn column;
+    column.title = title;
+    column.is_depth = is_depth;
+    for (const std::string& stem : stems)
+      column.rows.push_back(file_of(stem));
+    columns.push_back(std::move(column));
+  };
+  auto frame = [&](const std::string& stem) -> const RgbdFrameFiles& {
+    const auto it = dataset_frames.find(stem);
+    if (it == dataset_frames.end()) ThrowFileError(gt, "dataset has no frame " + stem);
+    return it->second;
+  };
+  if (!rgb.empty() || !dataset_frames.empty()) {
+    add_column("RGB", false, [&](const std::string& stem) {
+      return DisplayImage(rgb.empty() ? frame(stem).rgb : FileForStem(rgb, stem, "--rgb"));
+    });
+  }
+  if (!coded.empty() || (!dataset_frames.empty() && !frame(stems[0]).coded.empty())) {
+    add_column("coded", false, [&](const std::string& stem) {
+      return DisplayImage(coded.empty() ? frame(stem).coded : FileForStem(coded, stem, "--coded"));
+    });
+  }
+  add_column("GT", true, [&](const std::string& stem) {
+    return ReadDepth(dataset_frames.empty() ? FileForStem(gt, stem, "--gt") : frame(stem).depth,
+                     gt_scale);
+  });
+  for (const auto& [label, path] : preds) {
+    add_column(label, true, [&](const std::string& stem) {
+      return ReadDepth(FileForStem(path, stem, "--pred " + label), pred_scale);
+    });
+  }
+  WriteDepthGrid(flags.out, columns, flags.grid);
+  RunRecord record;
+  record.info = {{"stage", "plot depth"},
+                 {"gt", gt.string()},
+                 {"stems", stems},
+                 {"preds", flags.preds},
+                 {"min_depth_m", flags.grid.min_depth_m},
+                 {"max_depth_m", flags.grid.max_depth_m},
+                 {"out", flags.out.string()}};
+  record.stats["rows"] = static_cast<int>(stems.size());
+  record.stats["columns"] = static_cast<int>(columns.size());
+  WriteRunRecord(RecordPathFor(flags.out), context.command_line, record);
+  std::printf("wrote %s\n", flags.out.string().c_str());
+}
+
+}  // namespace
+
+void AddPlotCommand(CLI::App& app, const CommandContext& context) {
+  CLI::App* plot = app.add_subcommand("plot", "Figures: trajectory top view + ATE, depth grid");
+  plot->require_subcommand(1);
+
+  auto traj = std::make_shared<TrajectoryPlotFlags>();
+  CLI::App* t = plot->add_subcommand(
+      "trajectory", "Top view (x-z, metres) of ground truth and estimates, and ATE along time");
+  t->add_option("--gt", traj->gt, "Ground truth: TUM file or dataset folder")->required();
+  t->add_option("--est", traj->est, "Estimated trajectory (TUM); repeat for several")->required();
+  t->add_option("--label", traj->labels, "Legend label per --est (default: file stem)");
+  t->add_option("--out", traj->out, "Output PNG (run record beside it, .json)")->required();
+  t->add_option("--align", traj->align, "se3, sim3 or none")->capture_default_str();
+  t->add_option("--max-diff", traj->max_diff_s, "Association max time difference, seconds")
+      ->capture_default_str();
+  t->add_option("--offset", traj->offset_s, "Offset added to estimate timestamps, seconds")
+      ->capture_default_str();
+  t->add_flag("--icl-nuim", traj->icl_nuim, "Reflect ICL-NUIM ground truth (T' = S T S)");
+  t->add_option("--width", traj->plot.width_px, "Figure width, pixels")->capture_default_str();
+  t->add_option("--height", traj->plot.height_px, "Figure height, pixels")->capture_default_str();
+  t->add_option("--title", traj->plot.title, "Title prefix (the ATE of each estimate follows)");
+  t->callback([traj, &context] { RunTrajectoryPlot(*traj, context); });
+
+  auto depth = std::make_shared<DepthPlotFlags>();
+  CLI::App* d = plot->add_subcommand(
+      "depth", "Grid RGB | coded | GT | methods... (CodedVO Fig. 4 style), colour bar in metres");
+  d->add_option("--gt", depth->gt, "Ground-truth depth: file, folder, or dataset folder")
+      ->required();
+  d->add_option("--rgb", depth->rgb, "RGB image file or folder (default: the dataset's)");
+  d->add_option("--coded", depth->coded, "Coded image file or folder (default: the dataset's)");
+  d->add_option("--pred", depth->preds, "LABEL=PATH: predicted depth file or folder; repeat");
+  d->add_option("--stem", depth->stems,
+                "Frame stems, one row each (default: the first frame / the --gt file's stem)");
+  d->add_option("--out", depth->out, "Output PNG (run record beside it, .json)")->required();
+  d->add_option("--depth-scale", depth->depth_scale,
+                "PNG code values per metre of the ground truth (a dataset folder brings its "
+                "own)")
+      ->capture_default_str();
+  d->add_option("--pred-depth-scale", depth->pred_depth_scale,
+                "PNG code values per metre of predictions (0: as the ground truth)")
+      ->capture_default_str();
+  d->add_option("--min-depth", depth->grid.min_depth_m, "Colour map near end, metres")
+      ->capture_default_str();
+  d->add_option("--max-depth", depth->grid.max_depth_m, "Colour map far end, metres")
+      ->capture_default_str();
+  d->add_option("--tile-width", depth->grid.tile_width_px, "Cell width, pixels")
+      ->capture_default_str();
+  d->callback([depth, &context] { RunDepthPlot(*depth, context); });
+}
+
+}  // namespace codedvo::apps

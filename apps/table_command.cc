@@ -1,0 +1,74 @@
+// codedvo table RESULTS...: merges run records ({info, stats}) into one Markdown, LaTeX or CSV
+// table; the source column names the record of each row.
+#include <cstdio>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/commands.h"
+#include "apps/eval_inputs.h"
+#include "core/atomic_file.h"
+#include "core/run_record.h"
+#include "evaluator/result_table.h"
+
+namespace codedvo::apps {
+namespace {
+
+struct TableFlags {
+  std::vector<std::filesystem::path> records;
+  std::string format = "md";
+  std::vector<std::string> columns;
+  std::filesystem::path out;
+  int digits = 4;
+};
+
+void RunTable(const TableFlags& flags, const CommandContext& context) {
+  TableOptions options;
+  options.format = ParseTableFormat(flags.format);
+  options.columns = flags.columns;
+  options.significant_digits = flags.digits;
+  options.Check();
+  std::vector<ResultRecord> records;
+  for (const auto& path : flags.records)
+    records.push_back(ReadResultRecord(path));
+  const std::string table = FormatResultTable(records, options);
+  if (flags.out.empty()) {
+    std::printf("%s", table.c_str());
+    return;
+  }
+  WriteTextFileAtomically(flags.out, table);
+  RunRecord record;
+  record.info["stage"] = "table";
+  record.info["format"] = flags.format;
+  record.info["columns"] = flags.columns;
+  for (const auto& path : flags.records)
+    record.info["sources"].push_back(path.string());
+  record.info["out"] = flags.out.string();
+  record.stats["rows"] = static_cast<int>(records.size());
+  WriteRunRecord(RecordPathFor(flags.out), context.command_line, record);
+}
+
+}  // namespace
+
+void AddTableCommand(CLI::App& app, const CommandContext& context) {
+  auto flags = std::make_shared<TableFlags>();
+  CLI::App* command =
+      app.add_subcommand("table", "Merge result records ({info, stats} JSON) into one table");
+  command->add_option("records", flags->records, "Run record JSON files, one row each")
+      ->required()
+      ->check(CLI::ExistingFile);
+  command->add_option("--format", flags->format, "md, tex or csv")->capture_default_str();
+  command
+      ->add_option("--columns", flags->columns,
+                   "Stats keys to show, in order ('a.b' reaches nested keys; default: every "
+                   "numeric top-level key)")
+      ->delimiter(',');
+  command->add_option("--digits", flags->digits, "Significant digits per cell")
+      ->capture_default_str();
+  command->add_option("--out", flags->out,
+                      "Write the table here (atomic; its run record goes beside it) instead of "
+                      "stdout");
+  command->callback([flags, &context] { RunTable(*flags, context); });
+}
+
+}  // namespace codedvo::apps
