@@ -7,3 +7,9 @@ target_link_libraries(codedvo PRIVATE codedvo_core codedvo_optics codedvo_evalua
 # Renderer and scenes (render, scene).
 target_link_libraries(codedvo PRIVATE codedvo_scenes)
 codedvo_warnings(codedvo)
+# codedvo_golden: regenerates tests/golden/ (make golden) and prints what changed.
+add_executable(codedvo_golden golden_main.cc)
+target_include_directories(codedvo_golden PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(codedvo_golden PRIVATE codedvo_core codedvo_optics CLI11::CLI11)
+target_compile_definitions(codedvo_golden PRIVATE CODEDVO_SHARED_DIR="${CODEDVO_SHARED_DIR}")
+codedvo_warnings(codedvo_golden)
