@@ -67,7 +67,9 @@ void CodedImageOptions::Check() const {
 }
 
 int AutomaticFftSize(int kernel_size) {
-  const int wanted = std::max(64, 4 * (kernel_size - 1));
+  // Small tiles touch fewer layers (per-tile culling) but waste 2 (K - 1) / N of each side on the
+  // overlap; measured with the 27-layer 23x23 bank, N = 64 beats 96 and 128 for both models.
+  const double wanted = std::max(64.0, 2.5 * (kernel_size - 1));
   int n = 64;
   while (n < wanted)
     n *= 2;

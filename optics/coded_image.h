@@ -46,8 +46,8 @@ struct CodedImageOptions {
   CodingModel model = CodingModel::kLinear;
   // Values outside the image.
   BorderMode border = BorderMode::kZero;
-  // Tile FFT size N; 0 chooses the smallest power of two >= max(64, 4 (K - 1)). Otherwise it
-  // must be >= 2 K - 1.
+  // Tile FFT size N; 0 chooses the smallest power of two >= max(64, 2.5 (K - 1)) (64 for the
+  // 23x23 published bank). Otherwise it must be >= 2 K - 1.
   int fft_size = 0;
   // FFTW_MEASURE planning (about a second more to build, faster frames) instead of ESTIMATE.
   bool measure_plans = false;

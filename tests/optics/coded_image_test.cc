@@ -264,9 +264,9 @@ TEST(CodedImage, RejectsMismatchedScenesAndBadOptions) {
       Error);  // Too small for K = 5.
   EXPECT_THROW(ParseCodingModel("gather"), Error);
   EXPECT_THROW(ParseBorderMode("wrap"), Error);
-  EXPECT_EQ(AutomaticFftSize(23), 128);
+  EXPECT_EQ(AutomaticFftSize(23), 64);
   EXPECT_EQ(AutomaticFftSize(33), 128);
-  EXPECT_EQ(AutomaticFftSize(41), 256);
+  EXPECT_EQ(AutomaticFftSize(61), 256);
 }
 
 }  // namespace

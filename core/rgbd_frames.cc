@@ -1,0 +1,157 @@
+#include "core/rgbd_frames.h"
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace codedvo {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool IsNumber(const std::string& s) {
+  if (s.empty()) return false;
+  for (char c : s) {
+    if ((c < '0' || c > '9') && c != '.') return false;
+  }
+  return std::count(s.begin(), s.end(), '.') <= 1;
+}
+
+std::string Lower(std::string s) {
+  for (char& c : s)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// Files of dir by stem, keeping for each stem the first extension in preference order.
+std::map<std::string, fs::path> FilesByStem(const fs::path& dir,
+                                            const std::vector<std::string>& preference) {
+  std::map<std::string, fs::path> by_stem;
+  std::map<std::string, size_t> rank;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    const fs::path& path = entry.path();
+    const std::string name = path.filename().string();
+    if (name.empty() || name[0] == '.') continue;
+    const std::string ext = Lower(path.extension().string());
+    const auto it = std::find(preference.begin(), preference.end(), ext);
+    if (it == preference.end()) continue;
+    const size_t r = static_cast<size_t>(it - preference.begin());
+    const std::string stem = path.stem().string();
+    if (!rank.count(stem) || r < rank[stem]) {
+      rank[stem] = r;
+      by_stem[stem] = path;
+    }
+  }
+  return by_stem;
+}
+
+bool UnderDepth(const std::string& path) {
+  return path.rfind("depth/", 0) == 0 || path.rfind("depth\\", 0) == 0 ||
+         path.find("/depth/") != std::string::npos;
+}
+
+fs::path LayersFor(const fs::path& root, const std::string& stem) {
+  const fs::path layers = root / "layers" / (stem + ".exr");
+  return fs::exists(layers) ? layers : fs::path();
+}
+
+RgbdDataset ListTum(const fs::path& root, const fs::path& associations) {
+  std::ifstream in(associations);
+  if (!in) ThrowFileError(associations, "cannot read");
+  RgbdDataset dataset;
+  dataset.root = root;
+  dataset.layout = "tum";
+  dataset.depth_scale = 5000.0;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream fields(line);
+    std::string t1, p1, t2, p2;
+    if (!(fields >> t1 >> p1 >> t2 >> p2)) {
+      ThrowFileError(associations,
+                     "line " + std::to_string(number) + ": expected 'time path time path'");
+    }
+    const bool depth_first = UnderDepth(p1);
+    if (depth_first == UnderDepth(p2)) {
+      ThrowFileError(associations, "line " + std::to_string(number) +
+                                       ": cannot tell which path is the depth map (exactly one "
+                                       "must lie under depth/)");
+    }
+    RgbdFrameFiles frame;
+    frame.rgb = root / (depth_first ? p2 : p1);
+    frame.depth = root / (depth_first ? p1 : p2);
+    for (const fs::path& p : {frame.rgb, frame.depth}) {
+      if (!fs::exists(p)) {
+        ThrowFileError(associations,
+                       "line " + std::to_string(number) + ": " + p.string() + " does not exist");
+      }
+    }
+    frame.stem = frame.rgb.stem().string();
+    frame.layers = LayersFor(root, frame.stem);
+    dataset.frames.push_back(frame);
+  }
+  return dataset;
+}
+
+}  // namespace
+
+bool StemLess(const std::string& a, const std::string& b) {
+  if (IsNumber(a) && IsNumber(b)) {
+    const double x = std::stod(a), y = std::stod(b);
+    if (x != y) return x < y;
+  }
+  return a < b;
+}
+
+RgbdDataset ListRgbdFrames(const fs::path& root, double depth_scale_override) {
+  if (!fs::is_directory(root)) ThrowFileError(root, "dataset folder not found");
+  RgbdDataset dataset;
+  if (fs::exists(root / "associations.txt")) {
+    dataset = ListTum(root, root / "associations.txt");
+  } else {
+    for (const char* sub : {"rgb", "depth"}) {
+      if (!fs::is_directory(root / sub)) {
+        ThrowFileError(root, std::string("no ") + sub +
+                                 "/ folder (and no associations.txt): not an RGB-D dataset");
+      }
+    }
+    const auto rgb = FilesByStem(root / "rgb", {".png", ".exr", ".npy"});
+    const auto depth = FilesByStem(root / "depth", {".exr", ".npy", ".png"});
+    dataset.root = root;
+    bool png_depth = false;
+    for (const auto& [stem, path] : rgb) {
+      const auto it = depth.find(stem);
+      if (it == depth.end()) {
+        ThrowFileError(root / "depth",
+                       "no depth map for frame " + stem + " (" + path.string() + ")");
+      }
+      png_depth = png_depth || Lower(it->second.extension().string()) == ".png";
+      dataset.frames.push_back({stem, path, it->second, LayersFor(root, stem)});
+    }
+    std::sort(
+        dataset.frames.begin(), dataset.frames.end(),
+        [](const RgbdFrameFiles& a, const RgbdFrameFiles& b) { return StemLess(a.stem, b.stem); });
+    if (fs::exists(root / "camera.json")) {
+      dataset.layout = "sequence";
+      dataset.depth_scale = 5000.0;
+    } else if (png_depth) {
+      dataset.layout = "codedvo-nyu";
+      dataset.depth_scale = 1000.0;
+    } else {
+      dataset.layout = "exr-depth";
+      dataset.depth_scale = 5000.0;
+    }
+  }
+  if (dataset.frames.empty()) ThrowFileError(root, "no frames found");
+  if (depth_scale_override > 0) dataset.depth_scale = depth_scale_override;
+  return dataset;
+}
+
+}  // namespace codedvo

@@ -1,0 +1,44 @@
+// RGB-D dataset folders: which files make up each frame. Shared by `codedvo code` and the
+// evaluator. Layouts, detected in this order:
+// - "tum": ICL-NUIM / TUM RGB-D with associations.txt ("t1 path1 t2 path2" per line, '#'
+//   comments). The depth column is the one whose path lies under depth/ (ICL-NUIM lists depth
+//   first, TUM's associate.py rgb first). Depth PNGs are metres x 5000.
+// - "sequence": our sequence folders (camera.json present; see DESIGN.md): rgb/NNNNNN.png,
+//   depth/NNNNNN.exr (metres) or .png (x 5000), optional layers/NNNNNN.exr.
+// - "codedvo-nyu": CodedVO's / NYU layout: rgb/ and depth/ with 16-bit depth PNGs, metres x
+//   1000.
+// - "exr-depth": rgb/ and depth/ with EXR (or .npy) depth in metres (Blender exports).
+// Frames pair rgb/<stem>.* with depth/<stem>.* by stem; an RGB frame without depth is an error.
+// Hidden files (e.g. atomic-write temporaries) are ignored.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace codedvo {
+
+struct RgbdFrameFiles {
+  std::string stem;              // Frame name, e.g. "000042" (the RGB file's stem).
+  std::filesystem::path rgb;     // Colour image.
+  std::filesystem::path depth;   // Depth map.
+  std::filesystem::path layers;  // layers/<stem>.exr, or empty if absent.
+};
+
+struct RgbdDataset {
+  std::filesystem::path root;          // The dataset folder.
+  std::string layout;                  // "tum", "sequence", "codedvo-nyu" or "exr-depth".
+  double depth_scale = 5000.0;         // Integer depth PNG code values per metre.
+  std::vector<RgbdFrameFiles> frames;  // In association order (tum) or by stem.
+};
+
+// Lists the frames of root. depth_scale_override > 0 replaces the layout's default scale.
+// Throws naming the file or folder for a missing folder, an unreadable or malformed
+// associations.txt (line number), a listed file that does not exist, an RGB frame without
+// depth, or a folder without frames.
+RgbdDataset ListRgbdFrames(const std::filesystem::path& root, double depth_scale_override = 0);
+
+// Orders stems numerically when both are decimal numbers, else lexicographically.
+bool StemLess(const std::string& a, const std::string& b);
+
+}  // namespace codedvo
