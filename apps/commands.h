@@ -36,4 +36,7 @@ void AddPlotCommand(CLI::App& app, const CommandContext& context);
 // codedvo scene info|export: inspect or export glTF / builtin scenes (scenes).
 void AddSceneCommand(CLI::App& app, const CommandContext& context);
 
+// codedvo render: path-trace a scene along a trajectory into a sequence folder (renderer).
+void AddRenderCommand(CLI::App& app, const CommandContext& context);
+
 }  // namespace codedvo::apps

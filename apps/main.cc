@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   codedvo::apps::AddTableCommand(app, context);
   codedvo::apps::AddPlotCommand(app, context);
   codedvo::apps::AddSceneCommand(app, context);
+  codedvo::apps::AddRenderCommand(app, context);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

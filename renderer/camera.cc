@@ -1,0 +1,24 @@
+// Pinhole camera validation.
+#include "renderer/camera.h"
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace codedvo::renderer {
+
+void PinholeCamera::Check() const {
+  Ensure(width > 0 && width <= 16384, "camera: width must be in [1, 16384]");
+  Ensure(height > 0 && height <= 16384, "camera: height must be in [1, 16384]");
+  Ensure(std::isfinite(fx) && fx > 0, "camera: fx must be positive");
+  Ensure(std::isfinite(fy) && fy > 0, "camera: fy must be positive");
+  Ensure(std::isfinite(cx) && std::isfinite(cy), "camera: cx and cy must be finite");
+  Ensure(guard_px >= 0 && guard_px <= 1024, "camera: guard_px must be in [0, 1024]");
+}
+
+nlohmann::json PinholeCamera::ToJson() const {
+  return {{"width", width}, {"height", height},    {"fx", fx}, {"fy", fy}, {"cx", cx},
+          {"cy", cy},       {"guard_px", guard_px}};
+}
+
+}  // namespace codedvo::renderer

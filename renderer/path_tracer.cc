@@ -1,0 +1,435 @@
+// Path tracing integrator; see path_tracer.h for the equations and their sources.
+#include "renderer/path_tracer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "renderer/bsdf.h"
+#include "renderer/ray_caster.h"
+#include "renderer/sampler.h"
+
+namespace codedvo::renderer {
+
+using scenes::Cross;
+using scenes::Dot;
+using scenes::Length;
+using scenes::Normalize;
+using scenes::Vec2f;
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// Dimension pairs of the sampler: 0 = pixel jitter, then kPairsPerBounce per bounce.
+constexpr uint32_t kPairsPerBounce = 4;
+
+Vec3f ToVec(const Eigen::Vector3d& v) {
+  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
+}
+
+// Orthonormal basis around unit n (Duff et al., JCGT 6(1) 2017).
+void Basis(Vec3f n, Vec3f* t, Vec3f* b) {
+  const float sign = std::copysign(1.0f, n.z);
+  const float a = -1.0f / (sign + n.z);
+  const float bb = n.x * n.y * a;
+  *t = {1.0f + sign * n.x * n.x * a, sign * bb, -sign * n.x};
+  *b = {bb, sign + n.y * n.y * a, -n.y};
+}
+
+float PowerHeuristic(float a, float b) {
+  const float a2 = a * a, b2 = b * b;
+  return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
+}
+
+Vec3f TexRgb(const scenes::Scene& scene, const scenes::TextureRef& ref, Vec2f uv) {
+  const auto t = scene.textures[ref.texture].Sample(ref.Transform(uv));
+  return {t[0], t[1], t[2]};
+}
+
+}  // namespace
+
+struct PathTracer::Lights {
+  std::vector<uint32_t> triangles;    // Emissive triangles.
+  std::vector<float> cdf;             // Over triangles, by area x mean emission.
+  std::vector<float> pmf;             // Per scene triangle: selection probability (0 if none).
+  std::vector<float> area;            // Per emissive triangle.
+  float punctual_probability = 0.0f;  // Probability of choosing a punctual light.
+};
+
+void RenderOptions::Check() const {
+  Ensure(spp >= 1 && spp <= (1 << 20), "render: spp must be in [1, 1048576]");
+  Ensure(max_bounces >= 0 && max_bounces <= 1024, "render: max_bounces must be in [0, 1024]");
+  Ensure(roulette_bounce >= 1, "render: roulette_bounce must be at least 1");
+  Ensure(tile_px >= 1 && tile_px <= 1024, "render: tile_px must be in [1, 1024]");
+  for (float e : environment)
+    Ensure(std::isfinite(e) && e >= 0.0f, "render: environment radiance must be >= 0");
+  for (size_t i = 0; i < layer_depths_m.size(); ++i) {
+    Ensure(std::isfinite(layer_depths_m[i]) && layer_depths_m[i] > 0.0,
+           "render: layer depths must be positive");
+    Ensure(i == 0 || layer_depths_m[i] > layer_depths_m[i - 1],
+           "render: layer depths must be strictly increasing");
+  }
+}
+
+nlohmann::json RenderOptions::ToJson() const {
+  return {{"spp", spp},
+          {"max_bounces", max_bounces},
+          {"roulette_bounce", roulette_bounce},
+          {"seed", seed},
+          {"tile_px", tile_px},
+          {"environment", environment},
+          {"diffuse_only", diffuse_only},
+          {"layer_depths_m", layer_depths_m},
+          {"wavelengths_nm", {610, 530, 470}}};
+}
+
+std::vector<std::string> LayerChannelNames(int layer_count) {
+  std::vector<std::string> names;
+  for (int k = 0; k < layer_count; ++k)
+    for (const char* c : {"A.", "R.", "G.", "B."})
+      names.push_back(c + std::to_string(k));
+  return names;
+}
+
+int NearestLayer(double depth_m, const std::vector<double>& depths_m) {
+  const auto it = std::lower_bound(depths_m.begin(), depths_m.end(), depth_m);
+  if (it == depths_m.begin()) return 0;
+  if (it == depths_m.end()) return static_cast<int>(depths_m.size()) - 1;
+  const int hi = static_cast<int>(it - depths_m.begin());
+  const double inv = 1.0 / depth_m;
+  return (1.0 / depths_m[hi - 1] - inv) < (inv - 1.0 / depths_m[hi]) ? hi - 1 : hi;
+}
+
+PathTracer::PathTracer(const scenes::Scene& scene, const RenderOptions& options)
+    : scene_(scene), options_(options) {
+  options_.Check();
+  scene_.Check();
+  Ensure(!scene_.triangles.empty(), "scene '" + scene_.name + "' has no triangles");
+  caster_ = std::make_unique<RayCaster>(scene_);
+  lights_ = std::make_unique<Lights>();
+  Lights& l = *lights_;
+  l.pmf.assign(scene_.triangles.size(), 0.0f);
+  double total = 0.0;
+  std::vector<double> weights;
+  for (size_t i = 0; i < scene_.triangles.size(); ++i) {
+    const scenes::Material& m = scene_.materials[scene_.triangles[i].material];
+    const float e = scenes::Average(m.emission);
+    if (e <= 0.0f) continue;
+    const auto& v = scene_.triangles[i].v;
+    const float a = 0.5f * Length(Cross(scene_.positions[v[1]] - scene_.positions[v[0]],
+                                        scene_.positions[v[2]] - scene_.positions[v[0]]));
+    if (a <= 0.0f) continue;
+    l.triangles.push_back(static_cast<uint32_t>(i));
+    l.area.push_back(a);
+    weights.push_back(static_cast<double>(a) * e);
+    total += weights.back();
+  }
+  const bool has_area = total > 0.0;
+  const bool has_punctual = !scene_.lights.empty();
+  l.punctual_probability = has_punctual ? (has_area ? 0.5f : 1.0f) : 0.0f;
+  double running = 0.0;
+  for (size_t j = 0; j < l.triangles.size(); ++j) {
+    running += weights[j];
+    l.cdf.push_back(static_cast<float>(running / total));
+    l.pmf[l.triangles[j]] =
+        static_cast<float>(weights[j] / total) * (1.0f - l.punctual_probability);
+  }
+  if (!l.cdf.empty()) l.cdf.back() = 1.0f;
+}
+
+PathTracer::~PathTracer() = default;
+
+// Traces the paths of one frame; holds the per-frame camera state.
+class Integrator {
+ public:
+  Integrator(const PathTracer& tracer, const PinholeCamera& camera, const Eigen::Isometry3d& pose,
+             int frame)
+      : t_(tracer),
+        scene_(tracer.scene_),
+        lights_(*tracer.lights_),
+        opt_(tracer.options_),
+        camera_(camera),
+        frame_(frame),
+        origin_(ToVec(pose.translation())) {
+    const Eigen::Matrix3d r = pose.linear();
+    for (int i = 0; i < 3; ++i)
+      axis_[i] = ToVec(r.col(i));
+  }
+
+  // Unit world direction and camera-frame z of the ray through image point (px, py).
+  Vec3f Direction(double px, double py, float* cam_z) const {
+    const Vec3f d =
+        Normalize(Vec3f{static_cast<float>((px - camera_.RenderCx()) / camera_.fx),
+                        static_cast<float>((py - camera_.RenderCy()) / camera_.fy), 1.0f});
+    *cam_z = d.z;
+    return axis_[0] * d.x + axis_[1] * d.y + axis_[2] * d.z;
+  }
+
+  // Planar depth of the first hit along the pixel centre's ray; 0 on a miss.
+  float CenterDepth(int x, int y, uint64_t* rays) const {
+    float cam_z;
+    const Vec3f d = Direction(x, y, &cam_z);
+    ++*rays;
+    const RayHit hit = t_.caster().Intersect(origin_, d, 0.0f, kInf);
+    return hit.hit ? hit.t * cam_z : 0.0f;
+  }
+
+  // Radiance along one camera ray; *first_t is the first hit distance (0 on a miss).
+  Vec3f Trace(Vec3f o, Vec3f d, const PixelSampler& sampler, uint32_t index, float* first_t,
+              uint64_t* rays) const {
+    Vec3f radiance, beta = {1, 1, 1};
+    float prev_pdf = 0.0f;
+    *first_t = 0.0f;
+    const Vec3f env = {opt_.environment[0], opt_.environment[1], opt_.environment[2]};
+    for (int bounce = 0;; ++bounce) {
+      ++*rays;
+      const RayHit hit = t_.caster().Intersect(o, d, 0.0f, kInf);
+      if (!hit.hit) {
+        radiance += beta * env;
+        break;
+      }
+      if (bounce == 0) *first_t = hit.t;
+      const scenes::Triangle& tri = scene_.triangles[hit.triangle];
+      const scenes::Material& m = scene_.materials[tri.material];
+      const Vec3f p0 = scene_.positions[tri.v[0]], p1 = scene_.positions[tri.v[1]],
+                  p2 = scene_.positions[tri.v[2]];
+      const float b0 = 1.0f - hit.b1 - hit.b2;
+      const Vec3f p = o + d * hit.t;
+      const Vec3f cross = Cross(p1 - p0, p2 - p0);
+      const float area2 = Length(cross);
+      const Vec3f ng_front = cross / std::fmax(area2, 1e-30f);
+      const Vec2f uv = {b0 * scene_.uvs[tri.v[0]].x + hit.b1 * scene_.uvs[tri.v[1]].x +
+                            hit.b2 * scene_.uvs[tri.v[2]].x,
+                        b0 * scene_.uvs[tri.v[0]].y + hit.b1 * scene_.uvs[tri.v[1]].y +
+                            hit.b2 * scene_.uvs[tri.v[2]].y};
+      // Emission (one-sided unless the material is double-sided).
+      const float cos_l = -Dot(d, ng_front);
+      if (scenes::MaxComponent(m.emission) > 0.0f && (m.double_sided || cos_l > 0.0f)) {
+        Vec3f le = m.emission;
+        if (m.emission_texture.Valid()) le *= TexRgb(scene_, m.emission_texture, uv);
+        float w = 1.0f;
+        if (bounce > 0 && prev_pdf > 0.0f) {
+          const float light_pdf =
+              lights_.pmf[hit.triangle] * hit.t * hit.t / (0.5f * area2 * std::fabs(cos_l));
+          w = PowerHeuristic(prev_pdf, light_pdf);
+        }
+        radiance += beta * le * w;
+      }
+      if (bounce >= opt_.max_bounces) break;
+
+      // Shading frame on the side the ray came from.
+      Vec3f ng = cos_l > 0.0f ? ng_front : -ng_front;
+      Vec3f ns = Normalize(scene_.normals[tri.v[0]] * b0 + scene_.normals[tri.v[1]] * hit.b1 +
+                           scene_.normals[tri.v[2]] * hit.b2);
+      if (Dot(ns, ns) < 0.5f) ns = ng;
+      if (Dot(ns, ng) < 0.0f) ns = -ns;
+      const Vec3f wo_world = -d;
+      if (Dot(ns, wo_world) <= 1e-4f) ns = ng;
+      Vec3f tx, ty;
+      Basis(ns, &tx, &ty);
+      const auto to_local = [&](Vec3f v) { return Vec3f{Dot(v, tx), Dot(v, ty), Dot(v, ns)}; };
+      SurfacePoint sp;
+      sp.base_color = m.base_color;
+      if (m.base_color_texture.Valid()) sp.base_color *= TexRgb(scene_, m.base_color_texture, uv);
+      float metallic = m.metallic, roughness = m.roughness;
+      if (m.metallic_roughness_texture.Valid()) {
+        const Vec3f mr = TexRgb(scene_, m.metallic_roughness_texture, uv);
+        roughness *= mr.y;
+        metallic *= mr.z;
+      }
+      sp.metallic = std::clamp(metallic, 0.0f, 1.0f);
+      const float r = std::clamp(roughness, 0.03f, 1.0f);
+      sp.alpha = r * r;
+      sp.diffuse_only = opt_.diffuse_only;
+      const Vec3f wo = to_local(wo_world);
+      const float eps =
+          1e-4f *
+          std::fmax(1.0f, scenes::MaxComponent({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}));
+      const Vec3f x = p + ng * eps;
+      const uint32_t pair = 1 + bounce * kPairsPerBounce;
+      float u_light, v_light, u_select, u_lobe, u_bsdf, v_bsdf, u_rr, unused;
+      sampler.Get2D(index, pair, &u_light, &v_light);
+      sampler.Get2D(index, pair + 1, &u_bsdf, &v_bsdf);
+      sampler.Get2D(index, pair + 2, &u_select, &u_lobe);
+      sampler.Get2D(index, pair + 3, &u_rr, &unused);
+
+      radiance += beta * SampleLight(sp, x, ng, wo, to_local, u_select, u_light, v_light, rays);
+
+      Vec3f wi_local, f;
+      float pdf;
+      if (!SampleBsdf(sp, wo, u_bsdf, v_bsdf, u_lobe, &wi_local, &f, &pdf)) break;
+      const Vec3f wi = tx * wi_local.x + ty * wi_local.y + ns * wi_local.z;
+      if (Dot(wi, ng) <= 0.0f) break;
+      beta *= f * (wi_local.z / pdf);
+      prev_pdf = pdf;
+      if (bounce + 1 >= opt_.roulette_bounce) {
+        const float q = std::fmin(0.95f, scenes::MaxComponent(beta));
+        if (!(u_rr < q)) break;
+        beta *= 1.0f / q;
+      }
+      o = x;
+      d = wi;
+    }
+    return radiance;
+  }
+
+ private:
+  // One next-event estimate: a light chosen by power, MIS-weighted against BSDF sampling.
+  template <typename ToLocal>
+  Vec3f SampleLight(const SurfacePoint& sp, Vec3f x, Vec3f ng, Vec3f wo, const ToLocal& to_local,
+                    float u_select, float u, float v, uint64_t* rays) const {
+    Vec3f wi, li;
+    float dist, light_pdf = 0.0f;  // light_pdf = 0 marks a delta light (no MIS).
+    if (u_select < lights_.punctual_probability) {
+      const size_t n = scene_.lights.size();
+      const size_t i =
+          std::min(n - 1, static_cast<size_t>(u_select / lights_.punctual_probability * n));
+      const scenes::Light& l = scene_.lights[i];
+      const float select = lights_.punctual_probability / n;
+      if (l.type == scenes::Light::Type::kDirectional) {
+        wi = -l.direction;
+        dist = kInf;
+        li = l.intensity / select;
+      } else {
+        const Vec3f to = l.position - x;
+        dist = Length(to);
+        if (dist <= 0.0f) return {};
+        wi = to / dist;
+        float falloff = 1.0f;
+        if (l.type == scenes::Light::Type::kSpot) {
+          const float cd = Dot(-wi, l.direction);
+          const float co = std::cos(l.outer_cone_rad), ci = std::cos(l.inner_cone_rad);
+          falloff = std::clamp((cd - co) / std::fmax(ci - co, 1e-4f), 0.0f, 1.0f);
+          falloff *= falloff;
+        }
+        li = l.intensity * (falloff / (dist * dist * select));
+      }
+    } else if (!lights_.triangles.empty()) {
+      const float us =
+          (u_select - lights_.punctual_probability) / (1.0f - lights_.punctual_probability);
+      const size_t j = std::min(
+          lights_.triangles.size() - 1,
+          static_cast<size_t>(std::lower_bound(lights_.cdf.begin(), lights_.cdf.end(), us) -
+                              lights_.cdf.begin()));
+      const uint32_t t = lights_.triangles[j];
+      const scenes::Triangle& tri = scene_.triangles[t];
+      const scenes::Material& m = scene_.materials[tri.material];
+      const float su = std::sqrt(u);
+      const float b1 = 1.0f - su, b2 = v * su, b0 = 1.0f - b1 - b2;
+      const Vec3f p0 = scene_.positions[tri.v[0]], p1 = scene_.positions[tri.v[1]],
+                  p2 = scene_.positions[tri.v[2]];
+      const Vec3f q = p0 * b0 + p1 * b1 + p2 * b2;
+      const Vec3f to = q - x;
+      dist = Length(to);
+      if (dist <= 0.0f) return {};
+      wi = to / dist;
+      const Vec3f nl = Normalize(Cross(p1 - p0, p2 - p0));
+      const float cos_l = -Dot(wi, nl);
+      if (!m.double_sided && cos_l <= 0.0f) return {};
+      if (std::fabs(cos_l) < 1e-6f) return {};
+      Vec3f le = m.emission;
+      if (m.emission_texture.Valid()) {
+        const Vec2f uv = {
+            b0 * scene_.uvs[tri.v[0]].x + b1 * scene_.uvs[tri.v[1]].x + b2 * scene_.uvs[tri.v[2]].x,
+            b0 * scene_.uvs[tri.v[0]].y + b1 * scene_.uvs[tri.v[1]].y +
+                b2 * scene_.uvs[tri.v[2]].y};
+        le *= TexRgb(scene_, m.emission_texture, uv);
+      }
+      light_pdf = lights_.pmf[t] * dist * dist / (lights_.area[j] * std::fabs(cos_l));
+      li = le / light_pdf;
+      dist *= 0.9999f;
+    } else {
+      return {};
+    }
+    if (Dot(wi, ng) <= 0.0f) return {};
+    float bsdf_pdf;
+    const Vec3f wi_local = to_local(wi);
+    const Vec3f f = EvalBsdf(sp, wo, wi_local, &bsdf_pdf);
+    if (scenes::MaxComponent(f) <= 0.0f) return {};
+    ++*rays;
+    if (t_.caster().Occluded(x, wi, 0.0f, dist)) return {};
+    const float w = light_pdf > 0.0f ? PowerHeuristic(light_pdf, bsdf_pdf) : 1.0f;
+    return f * li * (wi_local.z * w);
+  }
+
+  const PathTracer& t_;
+  const scenes::Scene& scene_;
+  const PathTracer::Lights& lights_;
+  const RenderOptions& opt_;
+  const PinholeCamera& camera_;
+  const int frame_;
+  Vec3f origin_;
+  Vec3f axis_[3];
+
+ public:
+  // Renders one pixel into the frame buffers.
+  void Pixel(int x, int y, RenderedFrame* out, std::vector<float>* layer_acc,
+             uint64_t* rays) const {
+    const int width = camera_.RenderWidth();
+    const size_t pixel = static_cast<size_t>(y) * width + x;
+    const PixelSampler sampler(opt_.seed, static_cast<uint64_t>(frame_), pixel);
+    out->depth_m.pixels[pixel] = CenterDepth(x, y, rays);
+    const int layers = static_cast<int>(opt_.layer_depths_m.size());
+    std::fill(layer_acc->begin(), layer_acc->end(), 0.0f);
+    Vec3f sum;
+    for (int s = 0; s < opt_.spp; ++s) {
+      float jx, jy;
+      sampler.Get2D(static_cast<uint32_t>(s), 0, &jx, &jy);
+      float cam_z, first_t;
+      const Vec3f d = Direction(x + jx - 0.5, y + jy - 0.5, &cam_z);
+      Vec3f l = Trace(origin_, d, sampler, static_cast<uint32_t>(s), &first_t, rays);
+      if (!std::isfinite(l.x) || !std::isfinite(l.y) || !std::isfinite(l.z)) l = {};
+      sum += l;
+      if (layers) {
+        const int k =
+            first_t > 0.0f ? NearestLayer(first_t * cam_z, opt_.layer_depths_m) : layers - 1;
+        float* acc = &(*layer_acc)[k * 4];
+        acc[0] += 1.0f;
+        acc[1] += l.x;
+        acc[2] += l.y;
+        acc[3] += l.z;
+      }
+    }
+    const float inv = 1.0f / opt_.spp;
+    for (int c = 0; c < 3; ++c)
+      out->linear.pixels[pixel * 3 + c] = sum[c] * inv;
+    for (int k = 0; k < layers; ++k) {
+      const float* acc = &(*layer_acc)[k * 4];
+      float* dst = &out->layers.pixels[pixel * 4 * layers + k * 4];
+      dst[0] = acc[0] * inv;
+      for (int c = 1; c < 4; ++c)
+        dst[c] = acc[0] > 0.0f ? acc[c] / acc[0] : 0.0f;
+    }
+  }
+};
+
+RenderedFrame PathTracer::Render(const PinholeCamera& camera,
+                                 const Eigen::Isometry3d& world_from_cam, int frame_index) const {
+  camera.Check();
+  const int w = camera.RenderWidth(), h = camera.RenderHeight();
+  const int layers = static_cast<int>(options_.layer_depths_m.size());
+  RenderedFrame out;
+  out.linear = Image(w, h, 3);
+  out.depth_m = Image(w, h, 1);
+  if (layers) out.layers = Image(w, h, 4 * layers);
+  const Integrator integrator(*this, camera, world_from_cam, frame_index);
+  const int tile = options_.tile_px;
+  const int tiles_x = (w + tile - 1) / tile, tiles_y = (h + tile - 1) / tile;
+  const int threads = ResolveThreadCount(options_.threads);
+  std::vector<uint64_t> rays(threads, 0);
+  std::vector<std::vector<float>> acc(threads, std::vector<float>(4 * std::max(layers, 1)));
+  ParallelFor(tiles_x * tiles_y, threads, [&](int index, int thread) {
+    const int x0 = (index % tiles_x) * tile, y0 = (index / tiles_x) * tile;
+    for (int y = y0; y < std::min(h, y0 + tile); ++y)
+      for (int x = x0; x < std::min(w, x0 + tile); ++x)
+        integrator.Pixel(x, y, &out, &acc[thread], &rays[thread]);
+  });
+  for (uint64_t r : rays)
+    out.rays += r;
+  return out;
+}
+
+}  // namespace codedvo::renderer

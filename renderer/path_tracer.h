@@ -1,0 +1,86 @@
+// Unidirectional path tracer (Kajiya 1986; Veach thesis 1997): next-event estimation to
+// emissive triangles and punctual lights combined with BSDF sampling by the power heuristic
+// (Veach eq. 9.13, beta = 2), Russian roulette after a few bounces (Arvo & Kirk 1990). Every
+// pixel's samples come from its own scrambled Sobol sequence (renderer/sampler.h), so the image
+// is identical for any thread count. Radiance channels R, G, B are the monochromatic
+// wavelengths 610, 530 and 470 nm of the optics: material and light colours are read as the
+// spectral values at those wavelengths.
+//
+// Besides radiance, one frame holds planar z-depth of each pixel centre's first hit and, per
+// depth layer k of the PSF bank, the fraction alpha_k of the pixel's sub-pixel samples whose own
+// first hit is nearest (in inverse depth) to depth k, and the mean radiance of those samples.
+// Samples that hit nothing go to the farthest layer.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include "core/image.h"
+#include "renderer/camera.h"
+#include "scenes/scene.h"
+
+namespace codedvo::renderer {
+
+struct RenderOptions {
+  int spp = 64;             // Samples per pixel (a power of two stratifies best).
+  int max_bounces = 8;      // Longest path, in surface bounces after the camera ray.
+  int roulette_bounce = 3;  // Russian roulette starts at this bounce.
+  uint64_t seed = 1;        // The one global seed of every sample.
+  int threads = 0;          // Worker threads; <= 0 means all cores.
+  int tile_px = 16;         // Square tile side: the unit of parallel work.
+  std::array<float, 3> environment = {0.0f, 0.0f, 0.0f};  // Radiance of rays that escape.
+  bool diffuse_only = false;           // Treat every material as Lambert with albedo = base colour.
+  std::vector<double> layer_depths_m;  // PSF-bank depth samples (increasing); empty: no layers.
+
+  // Throws codedvo::Error naming the first field out of range.
+  void Check() const;
+  nlohmann::json ToJson() const;
+};
+
+struct RenderedFrame {
+  Image linear;   // RenderWidth x RenderHeight x 3, linear radiance (R, G, B = 610/530/470 nm).
+  Image depth_m;  // RenderWidth x RenderHeight x 1, planar z-depth of the pixel centre; 0 = miss.
+  Image layers;   // RenderWidth x RenderHeight x 4D: A.k, R.k, G.k, B.k for k = 0..D-1.
+  uint64_t rays = 0;  // Rays traced (camera, bounce and shadow rays).
+};
+
+// EXR channel names of RenderedFrame::layers: "A.0", "R.0", "G.0", "B.0", "A.1", ...
+std::vector<std::string> LayerChannelNames(int layer_count);
+
+// Index of the depth sample nearest to depth_m in inverse depth; beyond the ends, the end.
+int NearestLayer(double depth_m, const std::vector<double>& depths_m);
+
+class RayCaster;
+
+class PathTracer {
+ public:
+  // Builds the acceleration structure and light tables. scene must outlive the tracer.
+  PathTracer(const scenes::Scene& scene, const RenderOptions& options);
+  ~PathTracer();
+  PathTracer(const PathTracer&) = delete;
+  PathTracer& operator=(const PathTracer&) = delete;
+
+  // Renders frame frame_index (part of every sample's seed) from pose world_from_cam.
+  RenderedFrame Render(const PinholeCamera& camera, const Eigen::Isometry3d& world_from_cam,
+                       int frame_index) const;
+
+  const RayCaster& caster() const { return *caster_; }
+  const RenderOptions& options() const { return options_; }
+
+ private:
+  struct Lights;
+  const scenes::Scene& scene_;
+  RenderOptions options_;
+  std::unique_ptr<RayCaster> caster_;
+  std::unique_ptr<Lights> lights_;
+
+  friend class Integrator;
+};
+
+}  // namespace codedvo::renderer

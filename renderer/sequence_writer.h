@@ -1,0 +1,54 @@
+// Sequence folders (see /work/shared/DESIGN.md and renderer/README.md): renders the frames of
+// one shard of a trajectory and writes every file atomically (temp + rename), so a killed run
+// loses at most the frames in flight and --resume skips the complete ones. A frame is complete
+// when all of its files exist; rgb/NNNNNN.png is written last.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/trajectory.h"
+#include "renderer/camera.h"
+#include "renderer/path_tracer.h"
+
+namespace codedvo::renderer {
+
+struct SequenceOptions {
+  std::filesystem::path out_dir;  // The sequence folder.
+  int shard_index = 0;            // This run renders frames i with i % shard_count == shard_index.
+  int shard_count = 1;            // Number of shards.
+  bool resume = false;            // Skip frames whose files all exist.
+  double exposure = 1.0;          // rgb/ = sRGB(clamp(exposure * linear, 0, 1)).
+  bool progress = false;          // Draw a progress bar with ETA on stderr.
+
+  // Throws codedvo::Error naming the first field out of range.
+  void Check() const;
+};
+
+struct SequenceStats {
+  int frames = 0;        // Frames in the whole sequence.
+  int shard_frames = 0;  // Frames of this shard.
+  int rendered = 0;      // Frames rendered by this run.
+  int skipped = 0;       // Frames skipped by --resume.
+  double seconds = 0.0;  // Wall time spent rendering.
+  uint64_t rays = 0;     // Rays traced.
+};
+
+// "i/N" -> (i, N), 0 <= i < N. Throws naming the value otherwise.
+void ParseShard(const std::string& text, int* index, int* count);
+
+// Zero-padded 6-digit frame stem, e.g. 42 -> "000042".
+std::string FrameStem(int index);
+
+// Writes the index files (groundtruth.txt, rgb.txt, depth.txt, associations.txt) and
+// camera.json for all frames of poses, then renders this shard's frames. description holds the
+// scene, trajectory and version fields of camera.json. If camera.json already exists with other
+// contents, throws (a folder holds one sequence). Returns the figures for the run record.
+SequenceStats RenderSequence(const PathTracer& tracer, const PinholeCamera& camera,
+                             const Trajectory& poses, const SequenceOptions& options,
+                             const nlohmann::json& description);
+
+}  // namespace codedvo::renderer
