@@ -74,16 +74,22 @@ std::string Number(double value) {
 
 void AddMaskFlags(CLI::App* command, BankFlags* flags) {
   if (flags->allow_bank) {
-    command->add_option("--bank", flags->bank,
-                        "PSF bank file to load (.exr with its depths, or CodedVO's .npy "
-                        "(D, K, K, 3) whose depths come from the depth flags); instead of a mask");
+    command
+        ->add_option("--bank", flags->bank,
+                     "PSF bank file to load (.exr with its depths, or CodedVO's .npy "
+                     "(D, K, K, 3) whose depths come from the depth flags); instead of a mask")
+        ->type_name("FILE");
   }
-  command->add_option("--height-map", flags->height_map,
-                      "phase-mask height map: text, N x N numbers in metres (N = "
-                      "--pupil-samples)");
-  command->add_option("--zernike", flags->zernike,
-                      "Zernike coefficients of the mask in metres, one per line (see "
-                      "--zernike-basis)");
+  command
+      ->add_option("--height-map", flags->height_map,
+                   "phase-mask height map: text, N x N numbers in metres (N = "
+                   "--pupil-samples)")
+      ->type_name("FILE");
+  command
+      ->add_option("--zernike", flags->zernike,
+                   "Zernike coefficients of the mask in metres, one per line (see "
+                   "--zernike-basis)")
+      ->type_name("FILE");
   command
       ->add_option("--zernike-basis", flags->zernike_basis,
                    "noll: coefficient i multiplies the Noll polynomial Z_{i+1} (first = piston), "
@@ -91,15 +97,21 @@ void AddMaskFlags(CLI::App* command, BankFlags* flags) {
                    "(--zernike-basis-file), h = max(0, u2 a + reference wavelength)")
       ->check(CLI::IsMember({"noll", "phasecam3d"}))
       ->capture_default_str();
-  command->add_option("--zernike-basis-file", flags->zernike_basis_file,
-                      "PhaseCam3D basis text file (N^2 rows, one column per mode), e.g. "
-                      "zernike_basis_u2.txt; needed with --zernike-basis phasecam3d");
-  command->add_option("--aperture", flags->aperture,
-                      "aperture transmission: text, N x N values in [0, 1] (default: the disc "
-                      "r <= 1 on the pupil grid)");
-  command->add_option("--config", flags->config,
-                      "JSON file of optics parameters (keys as in the run record's "
-                      "options.optics, SI units); flags override it; an unknown key is an error");
+  command
+      ->add_option("--zernike-basis-file", flags->zernike_basis_file,
+                   "PhaseCam3D basis text file (N^2 rows, one column per mode), e.g. "
+                   "zernike_basis_u2.txt; needed with --zernike-basis phasecam3d")
+      ->type_name("FILE");
+  command
+      ->add_option("--aperture", flags->aperture,
+                   "aperture transmission: text, N x N values in [0, 1] (default: the disc "
+                   "r <= 1 on the pupil grid)")
+      ->type_name("FILE");
+  command
+      ->add_option("--config", flags->config,
+                   "JSON file of optics parameters (keys as in the run record's "
+                   "options.optics, SI units); flags override it; an unknown key is an error")
+      ->type_name("FILE");
 }
 
 void AddParameterFlags(CLI::App* command, BankFlags* flags) {
