@@ -212,11 +212,11 @@ void RunDepth(const DepthFlags& flags, const CommandContext& context) {
   double default_scale = 5000.0;  // DESIGN.md: our depth/ PNGs and TUM / ICL-NUIM.
   std::vector<DepthFilePair> pairs;
   if (IsDatasetRoot(flags.gt)) {
-    const RgbdDataset dataset =
-        OpenRgbdDataset(flags.gt, flags.icl_nuim ? DatasetKind::kIclNuim : DatasetKind::kAuto);
-    default_scale = dataset.depth_scale;
+    const EvalDataset dataset =
+        OpenEvalDataset(flags.gt, flags.icl_nuim ? DatasetKind::kIclNuim : DatasetKind::kAuto);
+    default_scale = dataset.listing.depth_scale;
     std::vector<fs::path> gt_files;
-    for (const RgbdFrameFiles& f : dataset.frames)
+    for (const RgbdFrameFiles& f : dataset.listing.frames)
       gt_files.push_back(f.depth);
     pairs = PairDepthFileList(gt_files, flags.gt.string(), flags.pred);
   } else {

@@ -17,8 +17,8 @@ void ReportNanoseconds(const Trajectory& trajectory) {
 
 Trajectory LoadGroundTruth(const std::filesystem::path& gt, bool icl_nuim) {
   if (std::filesystem::is_directory(gt)) {
-    const RgbdDataset dataset =
-        OpenRgbdDataset(gt, icl_nuim ? DatasetKind::kIclNuim : DatasetKind::kAuto);
+    const EvalDataset dataset =
+        OpenEvalDataset(gt, icl_nuim ? DatasetKind::kIclNuim : DatasetKind::kAuto);
     Trajectory trajectory = ReadDatasetGroundTruth(dataset);
     ReportNanoseconds(trajectory);
     return trajectory;

@@ -127,14 +127,19 @@ void RunDepthPlot(const DepthPlotFlags& flags, const CommandContext& context) {
   fs::path gt = flags.gt, rgb = flags.rgb, coded = flags.coded;
   double gt_scale = flags.depth_scale;
   std::vector<std::string> stems = flags.stems;
-  std::map<std::string, RgbdFrameFiles> dataset_frames;
+  struct FrameFiles {
+    fs::path rgb, depth, coded;
+  };
+  std::map<std::string, FrameFiles> dataset_frames;
   if (fs::is_directory(gt) &&
       (fs::is_directory(gt / "depth") || fs::is_regular_file(gt / "associations.txt"))) {
-    const RgbdDataset dataset = OpenRgbdDataset(gt, DatasetKind::kAuto);
-    gt_scale = dataset.depth_scale;
-    for (const auto& f : dataset.frames)
-      dataset_frames[f.stem] = f;
-    if (stems.empty()) stems.push_back(dataset.frames.front().stem);
+    const EvalDataset dataset = OpenEvalDataset(gt, DatasetKind::kAuto);
+    gt_scale = dataset.listing.depth_scale;
+    for (size_t i = 0; i < dataset.listing.frames.size(); ++i) {
+      const RgbdFrameFiles& f = dataset.listing.frames[i];
+      dataset_frames[f.stem] = {f.rgb, f.depth, dataset.coded[i]};
+    }
+    if (stems.empty()) stems.push_back(dataset.listing.frames.front().stem);
   }
   if (stems.empty()) stems.push_back(fs::is_regular_file(gt) ? gt.stem().string() : "000000");
   const double pred_scale = flags.pred_depth_scale > 0 ? flags.pred_depth_scale : gt_scale;
@@ -147,7 +152,7 @@ void RunDepthPlot(const DepthPlotFlags& flags, const CommandContext& context) {
       column.rows.push_back(file_of(stem));
     columns.push_back(std::move(column));
   };
-  auto frame = [&](const std::string& stem) -> const RgbdFrameFiles& {
+  auto frame = [&](const std::string& stem) -> const FrameFiles& {
     const auto it = dataset_frames.find(stem);
     if (it == dataset_frames.end()) ThrowFileError(gt, "dataset has no frame " + stem);
     return it->second;

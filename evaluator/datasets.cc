@@ -51,54 +51,23 @@ bool LooksLikeDepthPath(const std::string& p) {
   return p.rfind("depth", 0) == 0 || p.find("/depth") != std::string::npos;
 }
 
-fs::path MustExist(const fs::path& root, const std::string& relative, const fs::path& index,
-                   int line) {
+fs::path MustExist(const fs::path& root, const std::string& relative, const fs::path& index) {
   const fs::path path = root / relative;
   if (!fs::is_regular_file(path))
-    ThrowLine(index, line, "listed file " + path.string() + " is missing");
+    ThrowFileError(index, "listed file " + path.string() + " is missing");
   return path;
 }
 
-// Stem -> file in a folder, for the given extensions in order of preference.
-std::map<std::string, fs::path> FilesByStem(const fs::path& dir,
-                                            const std::vector<std::string>& extensions) {
-  std::map<std::string, fs::path> by_stem;
-  std::map<std::string, size_t> rank;
-  if (!fs::is_directory(dir)) return by_stem;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    const std::string name = entry.path().filename().string();
-    if (!entry.is_regular_file() || name.empty() || name[0] == '.') continue;
-    const std::string ext = LowerExtension(entry.path());
-    for (size_t k = 0; k < extensions.size(); ++k) {
-      if (ext != extensions[k]) continue;
-      const std::string stem = entry.path().stem().string();
-      const auto it = rank.find(stem);
-      if (it == rank.end() || k < it->second) {
-        by_stem[stem] = entry.path();
-        rank[stem] = k;
-      }
-    }
+fs::path FileForStem(const fs::path& dir, const std::string& stem) {
+  for (const char* ext : {".png", ".exr"}) {
+    const fs::path path = dir / (stem + ext);
+    if (fs::is_regular_file(path)) return path;
   }
-  return by_stem;
+  return {};
 }
 
-void ReadTumLike(RgbdDataset* dataset) {
-  const fs::path& root = dataset->root;
-  const fs::path assoc = root / "associations.txt";
-  if (fs::is_regular_file(assoc)) {
-    const auto lines = ReadTumAssociations(assoc);
-    for (size_t i = 0; i < lines.size(); ++i) {
-      const auto& a = lines[i];
-      RgbdFrameFiles f;
-      f.timestamp_s = a.rgb_timestamp_s;
-      f.rgb = MustExist(root, a.rgb, assoc, static_cast<int>(i + 1));
-      f.depth = MustExist(root, a.depth, assoc, static_cast<int>(i + 1));
-      f.stem = f.depth.stem().string();
-      dataset->frames.push_back(f);
-    }
-    return;
-  }
-  // No associations.txt: associate rgb.txt and depth.txt as associate.py does.
+// TUM folder without associations.txt: associate rgb.txt with depth.txt as associate.py does.
+RgbdDataset AssociateTumIndices(const fs::path& root, std::vector<double>* timestamps) {
   const auto rgb = ReadTumIndex(root / "rgb.txt");
   const auto depth = ReadTumIndex(root / "depth.txt");
   std::vector<double> rgb_t, depth_t;
@@ -106,46 +75,20 @@ void ReadTumLike(RgbdDataset* dataset) {
     rgb_t.push_back(r.first);
   for (const auto& d : depth)
     depth_t.push_back(d.first);
+  RgbdDataset listing;
+  listing.root = root;
+  listing.layout = "tum";
+  listing.depth_scale = 5000.0;
   for (const auto& [i, j] : AssociateTimestamps(rgb_t, depth_t, AssociationOptions{})) {
     RgbdFrameFiles f;
-    f.timestamp_s = rgb_t[i];
-    f.rgb = MustExist(root, rgb[i].second, root / "rgb.txt", 0);
-    f.depth = MustExist(root, depth[j].second, root / "depth.txt", 0);
-    f.stem = f.depth.stem().string();
-    dataset->frames.push_back(f);
+    f.rgb = MustExist(root, rgb[i].second, root / "rgb.txt");
+    f.depth = MustExist(root, depth[j].second, root / "depth.txt");
+    f.stem = f.rgb.stem().string();
+    listing.frames.push_back(f);
+    timestamps->push_back(rgb_t[i]);
   }
-}
-
-void ReadFolderLike(RgbdDataset* dataset, const std::vector<std::string>& depth_extensions) {
-  const fs::path& root = dataset->root;
-  const auto depth = FilesByStem(root / "depth", depth_extensions);
-  if (depth.empty()) ThrowFileError(root / "depth", "no depth files (.exr or .png)");
-  const auto rgb = FilesByStem(root / "rgb", {".png", ".jpg", ".jpeg"});
-  auto coded = FilesByStem(root / "Codedphasecam-27Linear", {".png", ".exr"});
-  if (coded.empty()) coded = FilesByStem(root / "Codedphasecam-27Layered", {".png", ".exr"});
-  std::map<std::string, double> stamps;
-  if (fs::is_regular_file(root / "rgb.txt")) {
-    for (const auto& [t, path] : ReadTumIndex(root / "rgb.txt"))
-      stamps[fs::path(path).stem().string()] = t;
-  }
-  int index = 0;
-  for (const auto& [stem, depth_path] : depth) {
-    RgbdFrameFiles f;
-    f.stem = stem;
-    f.depth = depth_path;
-    const auto r = rgb.find(stem);
-    if (r == rgb.end()) ThrowFileError(root / "rgb", "no colour image for depth frame " + stem);
-    f.rgb = r->second;
-    const auto c = coded.find(stem);
-    if (c != coded.end()) f.coded = c->second;
-    const auto t = stamps.find(stem);
-    if (!stamps.empty() && t == stamps.end()) {
-      ThrowFileError(root / "rgb.txt", "has no timestamp for frame " + stem);
-    }
-    f.timestamp_s = stamps.empty() ? index : t->second;
-    ++index;
-    dataset->frames.push_back(f);
-  }
+  if (listing.frames.empty()) ThrowFileError(root / "depth.txt", "no depth frame matches rgb.txt");
+  return listing;
 }
 
 DatasetKind Detect(const fs::path& root) {
@@ -160,12 +103,7 @@ DatasetKind Detect(const fs::path& root) {
   if (fs::is_regular_file(root / "depth.txt") && fs::is_regular_file(root / "rgb.txt")) {
     return DatasetKind::kTum;
   }
-  if (fs::is_directory(root / "rgb") && fs::is_directory(root / "depth")) {
-    return fs::is_regular_file(root / "rgb.txt") ? DatasetKind::kSequence : DatasetKind::kCodedVo;
-  }
-  ThrowFileError(root,
-                 "not a dataset folder (no associations.txt, rgb.txt + depth.txt, camera.json, "
-                 "or rgb/ + depth/)");
+  return DatasetKind::kCodedVo;
 }
 
 }  // namespace
@@ -228,35 +166,48 @@ std::vector<TumAssociationLine> ReadTumAssociations(const fs::path& path) {
   return out;
 }
 
-RgbdDataset OpenRgbdDataset(const fs::path& root, DatasetKind kind) {
+EvalDataset OpenEvalDataset(const fs::path& root, DatasetKind kind) {
   if (!fs::is_directory(root)) ThrowFileError(root, "dataset folder not found");
-  RgbdDataset dataset;
-  dataset.root = root;
+  EvalDataset dataset;
   dataset.kind = kind == DatasetKind::kAuto ? Detect(root) : kind;
-  switch (dataset.kind) {
-    case DatasetKind::kTum:
-    case DatasetKind::kIclNuim:
-      dataset.depth_scale = 5000.0;
-      ReadTumLike(&dataset);
-      break;
-    case DatasetKind::kSequence:
-      dataset.depth_scale = 5000.0;
-      ReadFolderLike(&dataset, {".exr", ".png"});
-      break;
-    case DatasetKind::kCodedVo:
-      dataset.depth_scale = 1000.0;
-      ReadFolderLike(&dataset, {".png", ".exr"});
-      break;
-    case DatasetKind::kAuto:
-      break;
+  const bool tum_like = dataset.kind == DatasetKind::kTum || dataset.kind == DatasetKind::kIclNuim;
+  if (tum_like && !fs::is_regular_file(root / "associations.txt")) {
+    dataset.listing = AssociateTumIndices(root, &dataset.timestamps_s);
+  } else {
+    dataset.listing = ListRgbdFrames(root);
+    if (fs::is_regular_file(root / "associations.txt")) {
+      for (const TumAssociationLine& line : ReadTumAssociations(root / "associations.txt"))
+        dataset.timestamps_s.push_back(line.rgb_timestamp_s);
+    } else if (fs::is_regular_file(root / "rgb.txt")) {
+      std::map<std::string, double> stamps;
+      for (const auto& [t, path] : ReadTumIndex(root / "rgb.txt"))
+        stamps[fs::path(path).stem().string()] = t;
+      for (const RgbdFrameFiles& f : dataset.listing.frames) {
+        const auto it = stamps.find(f.stem);
+        if (it == stamps.end())
+          ThrowFileError(root / "rgb.txt", "has no timestamp for frame " + f.stem);
+        dataset.timestamps_s.push_back(it->second);
+      }
+    } else {
+      for (size_t i = 0; i < dataset.listing.frames.size(); ++i)
+        dataset.timestamps_s.push_back(static_cast<double>(i));
+    }
+    if (dataset.timestamps_s.size() != dataset.listing.frames.size()) {
+      ThrowFileError(root / "associations.txt", "frame count differs from the folder listing");
+    }
   }
+  for (const RgbdFrameFiles& f : dataset.listing.frames) {
+    fs::path coded = FileForStem(root / "Codedphasecam-27Linear", f.stem);
+    if (coded.empty()) coded = FileForStem(root / "Codedphasecam-27Layered", f.stem);
+    dataset.coded.push_back(coded);
+  }
+  if (tum_like) dataset.listing.depth_scale = 5000.0;
   if (dataset.kind == DatasetKind::kIclNuim) {
     dataset.reflect_ground_truth = true;
     dataset.has_intrinsics = true;
     dataset.intrinsics = IclNuimIntrinsics();
   }
   if (fs::is_regular_file(root / "groundtruth.txt")) dataset.groundtruth = root / "groundtruth.txt";
-  if (dataset.frames.empty()) ThrowFileError(root, "dataset lists no frames");
   return dataset;
 }
 
@@ -273,8 +224,8 @@ Trajectory ReflectIclNuim(const Trajectory& trajectory) {
   return out;
 }
 
-Trajectory ReadDatasetGroundTruth(const RgbdDataset& dataset) {
-  if (dataset.groundtruth.empty()) ThrowFileError(dataset.root, "has no groundtruth.txt");
+Trajectory ReadDatasetGroundTruth(const EvalDataset& dataset) {
+  if (dataset.groundtruth.empty()) ThrowFileError(dataset.listing.root, "has no groundtruth.txt");
   Trajectory gt = ReadTumTrajectory(dataset.groundtruth);
   return dataset.reflect_ground_truth ? ReflectIclNuim(gt) : gt;
 }

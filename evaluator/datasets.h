@@ -9,6 +9,8 @@
 //   ground truth must be mirrored too: T' = S T S with S = diag(1, -1, 1) (ReflectIclNuim);
 // - CodedVO / NYU folders (Shah et al., RA-L 2024): rgb/, depth/ (PNG x1000 or Blender EXR),
 //   Codedphasecam-27Linear/, frames ordered by stem.
+// Frame listing is core/rgbd_frames.h's (ListRgbdFrames); this file adds timestamps, coded
+// images, ground truth and the ICL-NUIM fixes, and TUM folders that lack associations.txt.
 #pragma once
 
 #include <filesystem>
@@ -16,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/rgbd_frames.h"
 #include "core/trajectory.h"
 
 namespace codedvo {
@@ -26,34 +29,31 @@ enum class DatasetKind { kAuto, kSequence, kTum, kIclNuim, kCodedVo };
 DatasetKind ParseDatasetKind(const std::string& name);
 std::string DatasetKindName(DatasetKind kind);
 
-struct RgbdFrameFiles {
-  std::string stem;             // Depth file stem (the key predictions are matched by).
-  double timestamp_s = 0.0;     // Seconds (ICL-NUIM: the frame index; CodedVO: the index).
-  std::filesystem::path rgb;    // Colour image.
-  std::filesystem::path depth;  // Ground-truth depth.
-  std::filesystem::path coded;  // Coded image; empty where the dataset has none.
-};
-
 struct PinholeIntrinsics {
   double fx = 0, fy = 0, cx = 0, cy = 0;  // Pixels.
 };
 
-struct RgbdDataset {
-  DatasetKind kind = DatasetKind::kAuto;  // Resolved kind, never kAuto.
-  std::filesystem::path root;
-  std::vector<RgbdFrameFiles> frames;  // In time order.
-  double depth_scale = 5000.0;         // PNG code values per metre.
-  std::filesystem::path groundtruth;   // groundtruth.txt, or empty.
-  bool reflect_ground_truth = false;   // ICL-NUIM: apply ReflectIclNuim to the ground truth.
-  bool has_intrinsics = false;         // Whether intrinsics below are known for the dataset.
-  PinholeIntrinsics intrinsics;        // For use with the PNGs (ICL-NUIM: fy = +480).
+// A dataset as the evaluator sees it: core's frame listing (core/rgbd_frames.h) plus what
+// scoring needs, per frame and per sequence.
+struct EvalDataset {
+  DatasetKind kind = DatasetKind::kAuto;     // Resolved kind, never kAuto.
+  RgbdDataset listing;                       // Frames (rgb, depth by stem) and depth_scale.
+  std::vector<double> timestamps_s;          // Per frame: rgb.txt / associations.txt (ICL-NUIM:
+                                             // the frame index as stored), else the frame index.
+  std::vector<std::filesystem::path> coded;  // Per frame Codedphasecam-27Linear (or -27Layered)
+                                             // image, empty where absent.
+  std::filesystem::path groundtruth;         // groundtruth.txt, or empty.
+  bool reflect_ground_truth = false;         // ICL-NUIM: apply ReflectIclNuim.
+  bool has_intrinsics = false;               // Whether intrinsics are known for the dataset.
+  PinholeIntrinsics intrinsics;              // For use with the PNGs (ICL-NUIM: fy = +480).
 };
 
-// Opens a sequence root. kAuto picks: ICL-NUIM if associations.txt lists depth first, TUM if
-// rgb.txt and depth.txt exist (without rgb/NNNNNN stems of our own), our sequence if camera.json
-// or rgb.txt with rgb/ exists, else CodedVO when rgb/ and depth/ exist. Throws naming the folder
-// or index file:line for a missing folder, a malformed index, or a listed file that is missing.
-RgbdDataset OpenRgbdDataset(const std::filesystem::path& root, DatasetKind kind);
+// Opens a sequence root. kAuto picks ICL-NUIM if associations.txt lists depth first, TUM if it
+// lists rgb first or if only rgb.txt and depth.txt exist (then associated as associate.py, max
+// difference 0.02 s), else core's layouts: "sequence" (camera.json) or CodedVO / NYU. Forcing
+// kIclNuim on an rgb-first folder still applies the ICL-NUIM fixes. Throws naming the folder or
+// index file:line for a missing folder, a malformed index, or a listed file that is missing.
+EvalDataset OpenEvalDataset(const std::filesystem::path& root, DatasetKind kind);
 
 // A TUM index file (rgb.txt, depth.txt): "timestamp path" lines, '#' comments. Throws file:line.
 std::vector<std::pair<double, std::string>> ReadTumIndex(const std::filesystem::path& path);
@@ -76,7 +76,7 @@ Trajectory ReflectIclNuim(const Trajectory& trajectory);
 
 // The dataset's ground-truth trajectory, reflected for ICL-NUIM. Throws naming the folder when
 // it has no groundtruth.txt.
-Trajectory ReadDatasetGroundTruth(const RgbdDataset& dataset);
+Trajectory ReadDatasetGroundTruth(const EvalDataset& dataset);
 
 // ICL-NUIM intrinsics for its 640x480 PNGs: fx = 481.20, fy = +480.0 (the official value is
 // -480.0), cx = 319.5, cy = 239.5.

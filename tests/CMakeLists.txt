@@ -12,3 +12,11 @@ codedvo_test(test_code SOURCES optics/coded_image_test.cc optics/coded_frame_tes
 # `codedvo psf` end to end (runs the CLI).
 codedvo_test(test_psf_cli SOURCES optics/psf_cli_test.cc DEPS codedvo_optics)
 add_dependencies(test_psf_cli codedvo)
+# Evaluator: trajectory I/O, association, alignment (evo agreement), RPE, depth metrics, dataset
+# readers (ICL-NUIM), result tables.
+codedvo_test(test_evaluator SOURCES evaluator/trajectory_io_test.cc evaluator/alignment_test.cc
+  evaluator/association_test.cc evaluator/depth_metrics_test.cc evaluator/icl_nuim_test.cc
+  evaluator/result_table_test.cc DEPS codedvo_evaluator)
+# `codedvo eval`, `table` and `plot` end to end (runs the CLI).
+codedvo_test(test_evaluator_cli SOURCES evaluator/cli_test.cc DEPS codedvo_evaluator)
+add_dependencies(test_evaluator_cli codedvo)

@@ -1,0 +1,241 @@
+// The evaluator's subcommands end to end through the codedvo binary (CODEDVO_CLI): JSON output,
+// run records, plots of the right size with content, and every bad input giving a one-line error
+// that names the file:line or the problem, a non-zero exit and no output written.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "core/depth_io.h"
+#include "core/image_io.h"
+#include "core/trajectory.h"
+#include "tests/core/test_dir.h"
+
+namespace codedvo {
+namespace {
+
+struct CliResult {
+  int status = -1;
+  std::string output;  // stdout (and stderr when merged).
+};
+
+CliResult Cli(const std::string& args, bool merge_stderr = true) {
+  const std::string command =
+      std::string(CODEDVO_CLI) + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
+  CliResult run;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return run;
+  char buffer[4096];
+  size_t n = 0;
+  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0)
+    run.output.append(buffer, n);
+  const int status = pclose(pipe);
+  run.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+std::string Q(const std::filesystem::path& p) {
+  return "'" + p.string() + "'";
+}
+
+// Ground truth and a noisy, rigidly moved estimate (30 Hz, 60 poses).
+void WriteTrajectories(const testing::TempDir& dir) {
+  Trajectory gt, est;
+  for (int i = 0; i < 60; ++i) {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::AngleAxisd(0.02 * i, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    pose.translation() = Eigen::Vector3d(std::sin(0.1 * i), 0.2 * std::cos(0.2 * i), 0.05 * i);
+    gt.poses.push_back(MakeStampedPose(1000.0 + i / 30.0, pose));
+    Eigen::Isometry3d moved = pose;
+    moved.translation() +=
+        Eigen::Vector3d(1, 2, 3) + 0.01 * Eigen::Vector3d(std::sin(3.1 * i), 0, std::cos(1.9 * i));
+    est.poses.push_back(MakeStampedPose(1000.0 + i / 30.0 + 0.002, moved));
+  }
+  WriteTumTrajectory(dir / "gt.txt", gt);
+  WriteTumTrajectory(dir / "est.txt", est);
+}
+
+TEST(EvalCli, AteJsonRecordAndTable) {
+  testing::TempDir dir;
+  WriteTrajectories(dir);
+  const CliResult run = Cli("eval ate --gt " + Q(dir / "gt.txt") + " --est " + Q(dir / "est.txt") +
+                                " --json --label mine --record " + Q(dir / "r/ate.json"),
+                            false);
+  ASSERT_EQ(run.status, 0) << run.output;
+  const nlohmann::json j = nlohmann::json::parse(run.output);
+  for (const char* key : {"pairs", "ate_rmse", "ate_mean", "ate_median", "ate_max", "scale"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["pairs"], 60);
+  EXPECT_GT(j["ate_rmse"].get<double>(), 0.003);
+  EXPECT_LT(j["ate_rmse"].get<double>(), 0.012);
+  EXPECT_EQ(j["scale"], 1.0);
+  const nlohmann::json record = nlohmann::json::parse(ReadTextFile(dir / "r/ate.json"));
+  EXPECT_EQ(record["stats"]["ate_rmse"], j["ate_rmse"]);
+  EXPECT_EQ(record["info"]["label"], "mine");
+
+  const CliResult rpe = Cli(
+      "eval rpe --gt " + Q(dir / "gt.txt") + " --est " + Q(dir / "est.txt") + " --json --delta 5",
+      false);
+  ASSERT_EQ(rpe.status, 0) << rpe.output;
+  const nlohmann::json r = nlohmann::json::parse(rpe.output);
+  EXPECT_TRUE(r.contains("rpe_trans_rmse"));
+  EXPECT_EQ(r["rpe_pairs"], 11);
+
+  const CliResult table =
+      Cli("table " + Q(dir / "r/ate.json") + " --format csv --columns ate_rmse,pairs");
+  ASSERT_EQ(table.status, 0) << table.output;
+  EXPECT_EQ(table.output.rfind("run,ate_rmse,pairs,source\nmine,", 0), 0u) << table.output;
+  EXPECT_NE(table.output.find(",60," + (dir / "r/ate.json").string()), std::string::npos);
+}
+
+TEST(EvalCli, DepthJsonPerFrameAndRecord) {
+  testing::TempDir dir;
+  Image gt(4, 3, 1, 2.0f), pred(4, 3, 1, 2.5f);
+  WriteDepth(dir / "gt/000000.png", gt, 5000.0);
+  WriteDepth(dir / "pred/000000.exr", pred, 1.0);
+  const CliResult run = Cli("eval depth --gt " + Q(dir / "gt") + " --pred " + Q(dir / "pred") +
+                                " --json --per-frame " + Q(dir / "out/frames.csv"),
+                            false);
+  ASSERT_EQ(run.status, 0) << run.output;
+  const nlohmann::json j = nlohmann::json::parse(run.output);
+  EXPECT_DOUBLE_EQ(j["l1"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(j["abs_rel"].get<double>(), 0.25);
+  EXPECT_DOUBLE_EQ(j["delta1"].get<double>(), 0.0);  // 1.25 is not < 1.25
+  EXPECT_DOUBLE_EQ(j["delta2"].get<double>(), 1.0);
+  EXPECT_EQ(j["frames"], 1);
+  EXPECT_TRUE(std::filesystem::exists(dir / "out/frames.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "out/frames.json"));
+}
+
+struct BadCase {
+  std::string name;
+  std::string args;      // With {d} for the temp folder.
+  std::string expected;  // Substring of the error line.
+};
+
+std::string Expand(std::string text, const std::string& dir) {
+  for (size_t at; (at = text.find("{d}")) != std::string::npos;)
+    text.replace(at, 3, dir);
+  return text;
+}
+
+TEST(EvalCli, BadInputsFailCleanly) {
+  testing::TempDir dir;
+  WriteTrajectories(dir);
+  const std::string good = ReadTextFile(dir / "gt.txt");
+  WriteTextFileAtomically(dir / "fields.txt", good + "2000 1 2 3 0 0 0\n");
+  WriteTextFileAtomically(dir / "number.txt", "1 0 0 0 0 0 0 1\n2 0 0 abc 0 0 0 1\n");
+  WriteTextFileAtomically(dir / "quat.txt", "1 0 0 0 0 0 0.5 0.5\n");
+  WriteTextFileAtomically(dir / "order.txt", "1 0 0 0 0 0 0 1\n3 0 0 0 0 0 0 1\n2 0 0 0 0 0 0 1\n");
+  WriteTextFileAtomically(dir / "far.txt", "5 0 0 0 0 0 0 1\n6 1 0 0 0 0 0 1\n7 0 1 0 0 0 0 1\n");
+  WriteDepth(dir / "gt/000000.png", Image(4, 3, 1, 2.0f), 5000.0);
+  WriteDepth(dir / "gt/000001.png", Image(4, 3, 1, 2.0f), 5000.0);
+  WriteDepth(dir / "small/000000.exr", Image(2, 3, 1, 2.0f), 1.0);
+  WriteDepth(dir / "small/000001.exr", Image(2, 3, 1, 2.0f), 1.0);
+  WriteDepth(dir / "one/000000.exr", Image(4, 3, 1, 2.0f), 1.0);
+  WriteImage(dir / "eight/000000.png", Image(4, 3, 1, 0.5f));
+  WriteImage(dir / "eight/000001.png", Image(4, 3, 1, 0.5f));
+  WriteTextFileAtomically(dir / "notrecord.json", "[1, 2]");
+  const std::string est = " --est {d}/est.txt --record {d}/out/r.json";
+  const std::vector<BadCase> cases = {
+      {"field count", "eval ate --gt {d}/fields.txt" + est, "fields.txt:62: expected 8 fields"},
+      {"non-number", "eval ate --gt {d}/number.txt" + est, "number.txt:2: field 4 'abc'"},
+      {"non-unit quaternion", "eval ate --gt {d}/quat.txt" + est, "quat.txt:1: quaternion norm"},
+      {"non-increasing", "eval rpe --gt {d}/order.txt" + est, "order.txt:3: timestamp 2 is not"},
+      {"missing file", "eval ate --gt {d}/nope.txt" + est, "nope.txt: trajectory file not found"},
+      {"zero matches", "eval ate --gt {d}/far.txt" + est, "no timestamps of {d}/est.txt match"},
+      {"bad align", "eval ate --gt {d}/gt.txt --align affine" + est, "--align: expected se3"},
+      {"depth size", "eval depth --gt {d}/gt --pred {d}/small --record {d}/out/r.json",
+       "size mismatch, ground truth is 4x3 but prediction is 2x3"},
+      {"depth partner",
+       "eval depth --gt {d}/gt --pred {d}/one --per-frame {d}/out/f.csv --record {d}/out/r.json",
+       "000001.png: ground truth has no prediction"},
+      {"depth 8-bit", "eval depth --gt {d}/eight --pred {d}/gt --record {d}/out/r.json",
+       "depth PNG must be 16-bit"},
+      {"table record", "table {d}/notrecord.json --out {d}/out/t.md", "not a run record"},
+      {"plot label count",
+       "plot trajectory --gt {d}/gt.txt --est {d}/est.txt --label a --label b --out {d}/out/p.png",
+       "--label: give one label per --est"},
+  };
+  for (const BadCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    const CliResult run = Cli(Expand(c.args, dir.path().string()));
+    EXPECT_NE(run.status, 0);
+    EXPECT_NE(run.output.find(Expand(c.expected, dir.path().string())), std::string::npos)
+        << run.output;
+    EXPECT_EQ(std::count(run.output.begin(), run.output.end(), '\n'), 1) << run.output;
+    EXPECT_EQ(testing::CountEntries(dir / "out"), 0) << "output written for " << c.name;
+  }
+}
+
+int DistinctColours(const Image& image) {
+  std::set<long> colours;
+  for (size_t i = 0; i + 2 < image.pixels.size(); i += 3) {
+    colours.insert(std::lround(image.pixels[i] * 255) * 65536 +
+                   std::lround(image.pixels[i + 1] * 255) * 256 +
+                   std::lround(image.pixels[i + 2] * 255));
+  }
+  return static_cast<int>(colours.size());
+}
+
+TEST(PlotCli, TrajectoryPlotHasTheRequestedSizeAndContent) {
+  testing::TempDir dir;
+  WriteTrajectories(dir);
+  const CliResult run =
+      Cli("plot trajectory --gt " + Q(dir / "gt.txt") + " --est " + Q(dir / "est.txt") + " --est " +
+          Q(dir / "gt.txt") + " --label noisy --label perfect --width 900 --height 500 --out " +
+          Q(dir / "fig/traj.png"));
+  ASSERT_EQ(run.status, 0) << run.output;
+  const Image png = ReadImage(dir / "fig/traj.png");
+  EXPECT_EQ(png.width, 900);
+  EXPECT_EQ(png.height, 500);
+  EXPECT_EQ(png.channels, 3);
+  EXPECT_GT(DistinctColours(png), 20);
+  // The first estimate's colour (tab10 blue, RGB 31 119 180) is drawn.
+  int blue = 0;
+  for (size_t i = 0; i < png.PixelCount(); ++i) {
+    blue += std::lround(png.pixels[3 * i] * 255) == 31 &&
+            std::lround(png.pixels[3 * i + 1] * 255) == 119 &&
+            std::lround(png.pixels[3 * i + 2] * 255) == 180;
+  }
+  EXPECT_GT(blue, 200);
+  const nlohmann::json record = nlohmann::json::parse(ReadTextFile(dir / "fig/traj.json"));
+  EXPECT_EQ(record["stats"]["estimates"].size(), 2u);
+  EXPECT_LT(record["stats"]["estimates"][1]["ate_rmse"].get<double>(), 1e-9);
+}
+
+TEST(PlotCli, DepthGridHasTheExpectedLayout) {
+  testing::TempDir dir;
+  Image depth(64, 48, 1), rgb(64, 48, 3, 0.3f);
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x)
+      depth.At(x, y) = 0.5f + 5.0f * x / 63.0f;
+  WriteDepth(dir / "gt/000000.exr", depth, 1.0);
+  WriteDepth(dir / "a/000000.exr", depth, 1.0);
+  WriteDepth(dir / "b/000000.png", depth, 5000.0);
+  WriteImage(dir / "rgb/000000.png", rgb);
+  WriteImage(dir / "coded/000000.png", rgb);
+  const CliResult run =
+      Cli("plot depth --gt " + Q(dir / "gt") + " --rgb " + Q(dir / "rgb") + " --coded " +
+          Q(dir / "coded") + " --pred A=" + Q(dir / "a") + " --pred B=" + Q(dir / "b") +
+          " --tile-width 128 --out " + Q(dir / "fig/depth.png"));
+  ASSERT_EQ(run.status, 0) << run.output;
+  const Image png = ReadImage(dir / "fig/depth.png");
+  // 5 columns of 128 px + 4 px gaps, a 110 px colour bar; a 36 px header and one 96 px row.
+  EXPECT_EQ(png.width, 5 * (128 + 4) + 4 + 110);
+  EXPECT_EQ(png.height, 36 + 96 + 4 + 4);
+  EXPECT_GT(DistinctColours(png), 100);
+  // Inside the GT cell, the left (near) side is brighter than the right (far) side.
+  const int gx = 4 + 2 * (128 + 4), gy = 36 + 48;
+  auto luma = [&](int x, int y) { return png.At(x, y, 0) + png.At(x, y, 1) + png.At(x, y, 2); };
+  EXPECT_GT(luma(gx + 5, gy), luma(gx + 122, gy) + 0.5f);
+}
+
+}  // namespace
+}  // namespace codedvo
