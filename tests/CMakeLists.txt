@@ -9,6 +9,9 @@ codedvo_test(test_psf SOURCES optics/psf_reference_test.cc optics/phase_mask_tes
 # Coded-image simulation (optics: models, layer assignment, layer stacks, colour, noise).
 codedvo_test(test_code SOURCES optics/coded_image_test.cc optics/coded_frame_test.cc
   DEPS codedvo_optics)
+# `codedvo code` end to end (runs the CLI).
+codedvo_test(test_code_cli SOURCES optics/code_cli_test.cc DEPS codedvo_optics)
+add_dependencies(test_code_cli codedvo)
 # `codedvo psf` end to end (runs the CLI).
 codedvo_test(test_psf_cli SOURCES optics/psf_cli_test.cc DEPS codedvo_optics)
 add_dependencies(test_psf_cli codedvo)

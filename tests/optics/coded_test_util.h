@@ -39,7 +39,7 @@ inline optics::PsfBank AsymmetricBank(int layers, int kernel_size) {
     const double sx = 0.6 + 0.5 * k + 0.1 * c, sy = 0.4 + 0.35 * k;
     const double dx = col - r - 0.7 - 0.2 * c, dy = row - r + 0.4 * (k % 2 ? 1 : -1);
     const double g = std::exp(-0.5 * (dx * dx / (sx * sx) + dy * dy / (sy * sy)));
-    return (0.8 - 0.05 * c - 0.03 * k) * (g + 0.01) / (2 * M_PI * sx * sy + 0.01 * 49);
+    return (0.8 - 0.05 * c - 0.3 * k / layers) * (g + 0.01) / (2 * M_PI * sx * sy + 0.01 * 49);
   });
 }
 
