@@ -79,7 +79,7 @@ bool DecodeImage(tinygltf::Image* image, const int image_index, std::string* err
 }
 
 // EXT_meshopt_compression fallback buffers may have no uri, which tinygltf rejects; give them
-// an empty data URI (their bufferViews are decoded from the compressed buffer instead).
+// a 4-byte data URI (their bufferViews are decoded from the compressed buffer instead).
 std::string PatchMeshoptFallbacks(const std::string& json_text, const fs::path& path) {
   nlohmann::json doc = nlohmann::json::parse(json_text, nullptr, false);
   if (doc.is_discarded() || !doc.contains("buffers")) return json_text;
@@ -89,8 +89,8 @@ std::string PatchMeshoptFallbacks(const std::string& json_text, const fs::path& 
     const auto& ext = buffer["extensions"];
     if (!ext.contains("EXT_meshopt_compression") && !ext.contains("KHR_meshopt_compression"))
       continue;
-    buffer["uri"] = "data:application/octet-stream;base64,";
-    buffer["byteLength"] = 0;
+    buffer["uri"] = "data:application/octet-stream;base64,AAAAAA==";
+    buffer["byteLength"] = 4;
     changed = true;
   }
   return changed ? doc.dump() : json_text;

@@ -23,3 +23,11 @@ codedvo_test(test_evaluator SOURCES evaluator/trajectory_io_test.cc evaluator/al
 # `codedvo eval`, `table` and `plot` end to end (runs the CLI).
 codedvo_test(test_evaluator_cli SOURCES evaluator/cli_test.cc DEPS codedvo_evaluator)
 add_dependencies(test_evaluator_cli codedvo)
+# Scenes: glTF loader (fixture, shared exports, bad input, meshopt), builtin scenes, export.
+codedvo_test(test_scenes SOURCES scenes/scenes_test.cc
+  DEPS codedvo_scenes meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json)
+# Renderer: analytic checks (furnace, planar depth, projection, coverage, determinism,
+# convergence), trajectories, sequence folders and `codedvo render` bad input.
+codedvo_test(test_renderer SOURCES renderer/renderer_test.cc renderer/sequence_test.cc
+  DEPS codedvo_renderer)
+add_dependencies(test_renderer codedvo)

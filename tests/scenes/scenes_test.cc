@@ -1,0 +1,281 @@
+// Scenes: the committed glTF fixture, the shared real exports, bad input, EXT_meshopt_compression,
+// builtin scenes (determinism, export round trip).
+#include <gtest/gtest.h>
+
+#include <meshoptimizer.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "scenes/builtin_scenes.h"
+#include "scenes/gltf_loader.h"
+#include "scenes/gltf_writer.h"
+#include "tests/core/test_dir.h"
+
+namespace codedvo::scenes {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kFixture = fs::path(CODEDVO_TEST_DIR) / "data/scenes/tiny.gltf";
+const fs::path kShared = fs::path(CODEDVO_SHARED_DIR) / "scenes";
+const fs::path kCornell = kShared / "cornell-box/cornellBox-2.80-Eevee-gltf.gltf";
+const fs::path kGodot = kShared / "godot-living-room/living_room.glb";
+
+// Runs f and returns the codedvo::Error message ("" if nothing was thrown).
+template <typename F>
+std::string ErrorOf(F f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void WriteBytes(const fs::path& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+TEST(GltfLoader, TinyFixtureHierarchyMaterialsLightsAndWarnings) {
+  const Scene s = LoadGltfScene(kFixture);
+  ASSERT_EQ(s.triangles.size(), 3u);  // Quad (indexed) + triangle (non-indexed); line skipped.
+  ASSERT_EQ(s.positions.size(), 7u);
+  // Quad: root translation (0, 1, 0) then child scale 2: corner (0.5, 1, 0) -> (1, 3, 0).
+  EXPECT_NEAR(s.positions[2].x, 1.0f, 1e-6);
+  EXPECT_NEAR(s.positions[2].y, 3.0f, 1e-6);
+  EXPECT_NEAR(s.normals[0].z, 1.0f, 1e-6);
+  EXPECT_FLOAT_EQ(s.uvs[0].y, 1.0f);
+  // Triangle: rotated 90 degrees about +Y, so (1, 0, 0) -> (0, 0, -1); normals computed (+X).
+  EXPECT_NEAR(s.positions[5].x, 0.0f, 1e-6);
+  EXPECT_NEAR(s.positions[5].z, -1.0f, 1e-6);
+  EXPECT_NEAR(s.normals[4].x, 1.0f, 1e-6);
+  // Materials: emission = factor * KHR_materials_emissive_strength.
+  const Material& textured = s.materials[s.triangles[0].material];
+  EXPECT_EQ(textured.name, "textured");
+  EXPECT_FLOAT_EQ(textured.emission.x, 4.0f);
+  EXPECT_FLOAT_EQ(textured.emission.y, 2.0f);
+  EXPECT_FLOAT_EQ(textured.metallic, 0.0f);
+  ASSERT_TRUE(textured.base_color_texture.Valid());
+  EXPECT_FLOAT_EQ(textured.base_color_texture.scale.x, 2.0f);
+  EXPECT_FLOAT_EQ(textured.base_color_texture.offset.x, 0.5f);
+  const Material& plain = s.materials[s.triangles[2].material];
+  EXPECT_FLOAT_EQ(plain.roughness, 0.3f);
+  EXPECT_FLOAT_EQ(plain.base_color.y, 0.4f);
+  // Texture: sRGB-decoded, nearest sampler; texel (1, 1) is grey 128 -> linear 0.2158.
+  const Texture& tex = s.textures[textured.base_color_texture.texture];
+  ASSERT_EQ(tex.width, 2);
+  EXPECT_TRUE(tex.nearest);
+  EXPECT_NEAR(tex.Sample({0.75f, 0.75f})[0], 0.21586f, 1e-4);
+  EXPECT_NEAR(tex.Sample({0.25f, 0.25f})[0], 1.0f, 1e-6);  // Red texel.
+  EXPECT_NEAR(tex.Sample({0.25f, 0.25f})[1], 0.0f, 1e-6);
+  // KHR_texture_transform: uv' = offset + scale * uv.
+  const Vec2f t = textured.base_color_texture.Transform({0.25f, 0.5f});
+  EXPECT_FLOAT_EQ(t.x, 1.0f);
+  EXPECT_FLOAT_EQ(t.y, 1.0f);
+  // KHR_lights_punctual: point light at the lamp node.
+  ASSERT_EQ(s.lights.size(), 1u);
+  EXPECT_EQ(s.lights[0].type, Light::Type::kPoint);
+  EXPECT_FLOAT_EQ(s.lights[0].position.y, 2.0f);
+  EXPECT_FLOAT_EQ(s.lights[0].intensity.y, 5.0f);
+  // One warning for the skipped line primitive.
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("line/point"), std::string::npos);
+}
+
+TEST(GltfLoader, ScaleConvertsUnits) {
+  GltfLoadOptions options;
+  options.scale = 0.001;
+  const Scene s = LoadGltfScene(kFixture, options);
+  EXPECT_NEAR(s.positions[2].y, 0.003f, 1e-9);
+  EXPECT_NEAR(s.lights[0].position.y, 0.002f, 1e-9);
+  options.scale = -1;
+  EXPECT_NE(ErrorOf([&] { LoadGltfScene(kFixture, options); }).find("--scale"), std::string::npos);
+}
+
+TEST(GltfLoader, SharedCornellBoxLoads) {
+  const Scene s = LoadGltfScene(kCornell);
+  EXPECT_EQ(s.triangles.size(), 4410u);
+  EXPECT_EQ(s.materials.size(), 13u);
+  EXPECT_EQ(s.textures.size(), 2u);
+  bool light = false;
+  for (const Material& m : s.materials)
+    if (m.name == "light.000") light = MaxComponent(m.emission) > 0.9f;
+  EXPECT_TRUE(light);
+  Vec3f lo, hi;
+  s.Bounds(&lo, &hi);
+  EXPECT_NEAR(hi.x - lo.x, 4.0f, 1e-3);
+  EXPECT_NEAR(hi.y - lo.y, 3.0f, 1e-3);
+}
+
+TEST(GltfLoader, SharedGodotLivingRoomLoads) {
+  const Scene s = LoadGltfScene(kGodot);
+  EXPECT_EQ(s.triangles.size(), 5088u);
+  EXPECT_EQ(s.materials.size(), 7u);
+  EXPECT_TRUE(s.textures.empty());
+}
+
+TEST(GltfLoader, MissingCorruptAndTruncatedFilesNameTheFile) {
+  testing::TempDir dir;
+  EXPECT_NE(ErrorOf([&] { LoadGltfScene(dir / "nope.gltf"); }).find("nope.gltf"),
+            std::string::npos);
+  WriteBytes(dir / "corrupt.gltf", "{ this is not json");
+  const std::string corrupt = ErrorOf([&] { LoadGltfScene(dir / "corrupt.gltf"); });
+  EXPECT_NE(corrupt.find("corrupt.gltf"), std::string::npos) << corrupt;
+  const std::string glb = ReadTextFile(kGodot);
+  WriteBytes(dir / "half.glb", glb.substr(0, glb.size() / 2));
+  const std::string truncated = ErrorOf([&] { LoadGltfScene(dir / "half.glb"); });
+  EXPECT_NE(truncated.find("half.glb"), std::string::npos) << truncated;
+  EXPECT_NE(truncated.find("truncated"), std::string::npos) << truncated;
+}
+
+TEST(GltfLoader, MissingTextureIsAnError) {
+  testing::TempDir dir;
+  fs::copy_file(kFixture, dir / "tiny.gltf");  // Without tiny.png beside it.
+  const std::string e = ErrorOf([&] { LoadGltfScene(dir / "tiny.gltf"); });
+  EXPECT_NE(e.find("tiny.gltf"), std::string::npos) << e;
+  EXPECT_NE(e.find("tiny.png"), std::string::npos) << e;
+}
+
+TEST(GltfLoader, UnsupportedRequiredExtensionIsAnErrorOptionalAWarning) {
+  testing::TempDir dir;
+  fs::copy_file(fs::path(CODEDVO_TEST_DIR) / "data/scenes/tiny.png", dir / "tiny.png");
+  nlohmann::json doc = nlohmann::json::parse(ReadTextFile(kFixture));
+  doc["extensionsUsed"].push_back("KHR_materials_volume");
+  WriteBytes(dir / "optional.gltf", doc.dump());
+  const Scene s = LoadGltfScene(dir / "optional.gltf");
+  ASSERT_EQ(s.warnings.size(), 2u);
+  EXPECT_NE(s.warnings[0].find("KHR_materials_volume"), std::string::npos);
+  doc["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+  WriteBytes(dir / "required.gltf", doc.dump());
+  const std::string e = ErrorOf([&] { LoadGltfScene(dir / "required.gltf"); });
+  EXPECT_NE(e.find("required.gltf"), std::string::npos);
+  EXPECT_NE(e.find("KHR_draco_mesh_compression"), std::string::npos);
+}
+
+// A .gltf whose vertex and index bufferViews are EXT_meshopt_compression streams, with an
+// uncompressed fallback buffer that has no uri (as gltfpack writes them).
+TEST(GltfLoader, MeshoptCompressedBuffersDecode) {
+  testing::TempDir dir;
+  const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0.5f};
+  const std::vector<uint32_t> idx = {0, 1, 2, 0, 2, 3};
+  std::vector<unsigned char> vbuf(meshopt_encodeVertexBufferBound(4, 12));
+  vbuf.resize(meshopt_encodeVertexBuffer(vbuf.data(), vbuf.size(), pos.data(), 4, 12));
+  std::vector<unsigned char> ibuf(meshopt_encodeIndexBufferBound(6, 4));
+  ibuf.resize(meshopt_encodeIndexBuffer(ibuf.data(), ibuf.size(), idx.data(), 6));
+  std::string compressed(vbuf.begin(), vbuf.end());
+  while (compressed.size() % 4)
+    compressed.push_back('\0');
+  const size_t ioff = compressed.size();
+  compressed.append(ibuf.begin(), ibuf.end());
+  WriteBytes(dir / "c.bin", compressed);
+  nlohmann::json doc = {
+      {"asset", {{"version", "2.0"}}},
+      {"extensionsUsed", {"EXT_meshopt_compression"}},
+      {"extensionsRequired", {"EXT_meshopt_compression"}},
+      {"buffers",
+       {{{"uri", "c.bin"}, {"byteLength", compressed.size()}},
+        {{"byteLength", 72}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}}}},
+      {"bufferViews",
+       {{{"buffer", 1},
+         {"byteOffset", 0},
+         {"byteLength", 48},
+         {"byteStride", 12},
+         {"extensions",
+          {{"EXT_meshopt_compression",
+            {{"buffer", 0},
+             {"byteOffset", 0},
+             {"byteLength", vbuf.size()},
+             {"byteStride", 12},
+             {"count", 4},
+             {"mode", "ATTRIBUTES"}}}}}},
+        {{"buffer", 1},
+         {"byteOffset", 48},
+         {"byteLength", 24},
+         {"extensions",
+          {{"EXT_meshopt_compression",
+            {{"buffer", 0},
+             {"byteOffset", ioff},
+             {"byteLength", ibuf.size()},
+             {"byteStride", 4},
+             {"count", 6},
+             {"mode", "TRIANGLES"}}}}}}}},
+      {"accessors",
+       {{{"bufferView", 0},
+         {"componentType", 5126},
+         {"count", 4},
+         {"type", "VEC3"},
+         {"min", {0, 0, 0}},
+         {"max", {1, 1, 0.5}}},
+        {{"bufferView", 1}, {"componentType", 5125}, {"count", 6}, {"type", "SCALAR"}}}},
+      {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"indices", 1}}}}}}},
+      {"nodes", {{{"mesh", 0}}}},
+      {"scenes", {{{"nodes", {0}}}}},
+      {"scene", 0}};
+  WriteBytes(dir / "meshopt.gltf", doc.dump());
+  const Scene s = LoadGltfScene(dir / "meshopt.gltf");
+  ASSERT_EQ(s.triangles.size(), 2u);
+  ASSERT_EQ(s.positions.size(), 4u);
+  EXPECT_FLOAT_EQ(s.positions[3].z, 0.5f);
+  EXPECT_FLOAT_EQ(s.positions[2].x, 1.0f);
+  std::set<uint32_t> used;
+  for (const Triangle& t : s.triangles)
+    used.insert(t.v.begin(), t.v.end());
+  EXPECT_EQ(used.size(), 4u);
+}
+
+TEST(BuiltinScenes, DeterministicFromSeedAndRealSize) {
+  for (const std::string& name : BuiltinSceneNames()) {
+    const Scene a = MakeBuiltinScene(name, 7), b = MakeBuiltinScene(name, 7),
+                c = MakeBuiltinScene(name, 8);
+    ASSERT_EQ(a.positions.size(), b.positions.size()) << name;
+    EXPECT_EQ(
+        0, std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(Vec3f)));
+    ASSERT_EQ(a.textures.size(), b.textures.size());
+    EXPECT_EQ(a.textures[0].texels, b.textures[0].texels);
+    EXPECT_NE(a.textures[0].texels, c.textures[0].texels) << name;
+    EXPECT_TRUE(a.HasLights());
+    Vec3f lo, hi;
+    a.Bounds(&lo, &hi);
+    EXPECT_NEAR(lo.y, 0.0f, 1e-6) << name;  // Floor at y = 0.
+    EXPECT_GT(hi.y, 2.4f) << name;          // Real ceiling height.
+    EXPECT_GT(std::max(hi.x - lo.x, hi.z - lo.z), 4.0f) << name;
+  }
+  EXPECT_NE(ErrorOf([] { MakeBuiltinScene("kitchen", 1); }).find("builtin:livingroom"),
+            std::string::npos);
+}
+
+TEST(BuiltinScenes, ExportRoundTripsThroughTheLoader) {
+  testing::TempDir dir;
+  const Scene a = MakeBuiltinScene("livingroom", 3);
+  WriteGlb(a, dir / "lr.glb");
+  const Scene b = LoadGltfScene(dir / "lr.glb");
+  EXPECT_EQ(b.triangles.size(), a.triangles.size());
+  EXPECT_EQ(b.materials.size(), a.materials.size());
+  EXPECT_EQ(b.textures.size(), a.textures.size());
+  EXPECT_TRUE(b.warnings.empty());
+  // Emission survives via KHR_materials_emissive_strength; textures to 8-bit sRGB precision.
+  float max_emission = 0;
+  for (const Material& m : b.materials)
+    max_emission = std::max(max_emission, MaxComponent(m.emission));
+  EXPECT_NEAR(max_emission, 9.0f, 1e-4);
+  const Texture& ta = a.textures[0];
+  const Texture& tb = b.textures[0];
+  ASSERT_EQ(ta.texels.size(), tb.texels.size());
+  double worst = 0;
+  for (size_t i = 0; i < ta.texels.size(); ++i)
+    worst = std::max(worst, std::fabs(double(ta.texels[i]) - tb.texels[i]));
+  EXPECT_LT(worst, 0.01);
+  Vec3f la, ha, lb, hb;
+  a.Bounds(&la, &ha);
+  b.Bounds(&lb, &hb);
+  EXPECT_FLOAT_EQ(ha.x, hb.x);
+  EXPECT_FLOAT_EQ(la.z, lb.z);
+}
+
+}  // namespace
+}  // namespace codedvo::scenes
