@@ -27,7 +27,7 @@ using namespace codedvo;
 using namespace codedvo::optics;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kWidth = 640, kHeight = 480, kThreads = 2, kRuns = 5;
+constexpr int kWidth = 640, kHeight = 480, kThreads = 2, kRuns = 7;
 constexpr double kLayeredTarget = 0.4, kLinearTarget = 0.08, kMemoryTargetMb = 1024;
 constexpr double kPythonLinear = 0.90, kPythonLayered = 38.7;  // Quoted from issue 2.
 
@@ -41,20 +41,33 @@ double PeakMemoryMb() {
   return usage.ru_maxrss / 1024.0;  // Linux: kilobytes.
 }
 
+// Process CPU seconds (user + system, all threads) so far.
+double CpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
 }
 
-// Median seconds per Simulate over kRuns after one warm-up run.
-double TimeModel(const CodedImageSimulator& sim, const LayerScene& scene) {
+// Median wall seconds per Simulate over kRuns after one warm-up run; *cpu_seconds gets the mean
+// CPU seconds (all threads) per run, which a loaded machine inflates less than wall time.
+double TimeModel(const CodedImageSimulator& sim, const LayerScene& scene, double* cpu_seconds,
+                 double* fastest) {
   sim.Simulate(scene, kThreads);
   std::vector<double> times;
+  const double cpu_start = CpuSeconds();
   for (int i = 0; i < kRuns; ++i) {
     const auto start = Clock::now();
     const Image out = sim.Simulate(scene, kThreads);
     times.push_back(Seconds(start));
   }
+  *cpu_seconds = (CpuSeconds() - cpu_start) / kRuns;
+  *fastest = *std::min_element(times.begin(), times.end());
   return Median(times);
 }
 
@@ -92,9 +105,12 @@ int Run(const std::string& bank_path, int fft_size) {
     const auto start = Clock::now();
     const CodedImageSimulator sim(bank, kWidth, kHeight, options);
     const double setup = Seconds(start);
-    seconds[m] = TimeModel(sim, scene);
-    std::printf("  %-8s %.4f s/frame (median of %d after a warm-up; setup %.2f s, FFT %d)\n",
-                CodingModelName(models[m]).c_str(), seconds[m], kRuns, setup, sim.fft_size());
+    double cpu = 0;
+    seconds[m] = TimeModel(sim, scene, &cpu);
+    std::printf(
+        "  %-8s %.4f s/frame wall (median of %d after a warm-up), %.4f CPU s/frame; "
+        "setup %.2f s, FFT %d\n",
+        CodingModelName(models[m]).c_str(), seconds[m], kRuns, cpu, setup, sim.fft_size());
   }
   const double peak_mb = PeakMemoryMb();
   std::printf("  peak memory %.0f MB (ru_maxrss)\n", peak_mb);
