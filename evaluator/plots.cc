@@ -166,6 +166,7 @@ void WriteTrajectoryPlot(const std::filesystem::path& png, const Eigen::Matrix3X
   Axes top{left, xm - 0.5 * mpp * left.width, xm + 0.5 * mpp * left.width,
            zm - 0.5 * mpp * left.height, zm + 0.5 * mpp * left.height};
   DrawAxes(canvas, top, "x [m]", "z [m]");
+  DrawText(canvas, "top view (x-z)", {left.x + left.width / 2, left.y - 10}, 0.55, kBlack, true);
   auto xz = [](const Eigen::Matrix3Xd& p) {
     std::vector<cv::Point2d> points;
     for (int i = 0; i < p.cols(); ++i)
@@ -202,6 +203,7 @@ void WriteTrajectoryPlot(const std::filesystem::path& png, const Eigen::Matrix3X
   Pad(&te0, &te1, 0.02);
   Axes ate{right, te0, te1, 0.0, std::max(e1, 1e-6) * 1.1};
   DrawAxes(canvas, ate, "time since start [s]", "ATE [m]");
+  DrawText(canvas, "ATE along time", {right.x + right.width / 2, right.y - 10}, 0.55, kBlack, true);
   for (size_t i = 0; i < series.size(); ++i) {
     std::vector<cv::Point2d> points;
     for (size_t k = 0; k < series[i].timestamps_s.size(); ++k)
