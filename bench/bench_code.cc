@@ -105,12 +105,12 @@ int Run(const std::string& bank_path, int fft_size) {
     const auto start = Clock::now();
     const CodedImageSimulator sim(bank, kWidth, kHeight, options);
     const double setup = Seconds(start);
-    double cpu = 0;
-    seconds[m] = TimeModel(sim, scene, &cpu);
+    double cpu = 0, fastest = 0;
+    seconds[m] = TimeModel(sim, scene, &cpu, &fastest);
     std::printf(
-        "  %-8s %.4f s/frame wall (median of %d after a warm-up), %.4f CPU s/frame; "
-        "setup %.2f s, FFT %d\n",
-        CodingModelName(models[m]).c_str(), seconds[m], kRuns, cpu, setup, sim.fft_size());
+        "  %-8s %.4f s/frame wall (median of %d after a warm-up; fastest %.4f), %.4f CPU "
+        "s/frame; setup %.2f s, FFT %d\n",
+        CodingModelName(models[m]).c_str(), seconds[m], kRuns, fastest, cpu, setup, sim.fft_size());
   }
   const double peak_mb = PeakMemoryMb();
   std::printf("  peak memory %.0f MB (ru_maxrss)\n", peak_mb);
