@@ -44,20 +44,23 @@ std::vector<Vector3d> Directions() {
 
 class FreeSpace {
  public:
-  FreeSpace(const RayCaster& caster, double clearance) : caster_(caster), clearance_(clearance) {}
+  FreeSpace(const scenes::Scene& scene, const RayCaster& caster, double clearance)
+      : scene_(scene), caster_(caster), clearance_(clearance) {}
 
-  // True if no surface is closer than the clearance and the point is enclosed (most rays hit,
-  // floor below and ceiling or roof above), i.e. inside a room rather than outside it.
+  // True if no surface is closer than the clearance and the point is inside a room: the rays
+  // straight up and down and at least 3/4 of all rays hit front faces (glTF winding), as they
+  // do from inside a room whose surfaces face inward, and not from under a floor or behind a
+  // wall.
   bool Free(const Vector3d& p) const {
-    int hits = 0;
+    int front = 0;
     for (const Vector3d& d : dirs_) {
       const RayHit h = caster_.Intersect(F(p), F(d), 0.0f, 1e4f);
       if (!h.hit) continue;
       if (h.t < clearance_) return false;
-      ++hits;
+      front += FrontFace(h, d);
     }
-    const bool down = caster_.Intersect(F(p), {0, -1, 0}, 0.0f, 1e4f).hit;
-    return down && hits >= static_cast<int>(dirs_.size() * 3 / 4);
+    return front >= static_cast<int>(dirs_.size() * 3 / 4) && FrontHit(p, Vector3d(0, -1, 0)) &&
+           FrontHit(p, Vector3d(0, 1, 0));
   }
   // True if every point of the segment a-b (every 5 cm) is free.
   bool SegmentFree(const Vector3d& a, const Vector3d& b) const {
@@ -73,6 +76,18 @@ class FreeSpace {
   }
 
  private:
+  bool FrontFace(const RayHit& h, const Vector3d& d) const {
+    const auto& v = scene_.triangles[h.triangle].v;
+    const scenes::Vec3f n = scenes::Cross(scene_.positions[v[1]] - scene_.positions[v[0]],
+                                          scene_.positions[v[2]] - scene_.positions[v[0]]);
+    return scenes::Dot(n, F(d)) < 0.0f;
+  }
+  bool FrontHit(const Vector3d& p, const Vector3d& d) const {
+    const RayHit h = caster_.Intersect(F(p), F(d), 0.0f, 1e4f);
+    return h.hit && FrontFace(h, d);
+  }
+
+  const scenes::Scene& scene_;
   const RayCaster& caster_;
   double clearance_;
   std::vector<Vector3d> dirs_ = Directions();
@@ -174,8 +189,8 @@ void HandheldOptions::Check() const {
 Trajectory MakeHandheldTrajectory(const scenes::Scene& scene, const RayCaster& caster,
                                   const HandheldOptions& o) {
   o.Check();
-  const FreeSpace space(caster, o.clearance_m);
-  const FreeSpace loose(caster, 0.7 * o.clearance_m);
+  const FreeSpace space(scene, caster, o.clearance_m);
+  const FreeSpace loose(scene, caster, 0.7 * o.clearance_m);
   const double duration = (o.frames - 1) / o.fps;
   for (int attempt = 0; attempt < o.attempts; ++attempt) {
     Random rng(o.seed * 1000003ull + attempt);

@@ -32,14 +32,31 @@ inline uint32_t NestedUniformScramble(uint32_t x, uint32_t seed) {
   return ReverseBits(LaineKarrasPermutation(ReverseBits(x), seed));
 }
 
-// Sobol dimension 0 (bit reversal) and dimension 1 (direction numbers v_k = v_{k-1} ^
-// (v_{k-1}>>1)).
+// Sobol dimension 1 generator matrix applied to one byte of the index (v_k = v_{k-1} ^
+// (v_{k-1} >> 1), v_0 = 2^31), as 4 x 256 XOR tables: the sample is the XOR of four lookups.
+struct SobolTables {
+  uint32_t table[4][256];
+  SobolTables() {
+    uint32_t v[32];
+    v[0] = 1u << 31;
+    for (int k = 1; k < 32; ++k)
+      v[k] = v[k - 1] ^ (v[k - 1] >> 1);
+    for (int b = 0; b < 4; ++b)
+      for (int x = 0; x < 256; ++x) {
+        uint32_t r = 0;
+        for (int bit = 0; bit < 8; ++bit)
+          if (x & (1 << bit)) r ^= v[8 * b + bit];
+        table[b][x] = r;
+      }
+  }
+};
+
+// Sobol dimension 0 (bit reversal) and dimension 1.
 inline uint32_t Sobol(uint32_t index, int dim) {
   if (dim == 0) return ReverseBits(index);
-  uint32_t result = 0, v = 1u << 31;
-  for (; index; index >>= 1, v ^= v >> 1)
-    if (index & 1u) result ^= v;
-  return result;
+  static const SobolTables tables;  // Immutable constants, built once.
+  return tables.table[0][index & 0xFF] ^ tables.table[1][(index >> 8) & 0xFF] ^
+         tables.table[2][(index >> 16) & 0xFF] ^ tables.table[3][index >> 24];
 }
 
 inline uint64_t Mix64(uint64_t x) {
