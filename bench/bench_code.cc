@@ -58,12 +58,13 @@ double Median(std::vector<double> v) {
 // CPU seconds (all threads) per run, which a loaded machine inflates less than wall time.
 double TimeModel(const CodedImageSimulator& sim, const LayerScene& scene, double* cpu_seconds,
                  double* fastest) {
-  sim.Simulate(scene, kThreads);
+  Image out;  // Reused across frames, as a batch loop would.
+  sim.SimulateInto(scene, kThreads, &out);
   std::vector<double> times;
   const double cpu_start = CpuSeconds();
   for (int i = 0; i < kRuns; ++i) {
     const auto start = Clock::now();
-    const Image out = sim.Simulate(scene, kThreads);
+    sim.SimulateInto(scene, kThreads, &out);
     times.push_back(Seconds(start));
   }
   *cpu_seconds = (CpuSeconds() - cpu_start) / kRuns;

@@ -350,6 +350,13 @@ const CodedImageOptions& CodedImageSimulator::options() const {
 }
 
 Image CodedImageSimulator::Simulate(const LayerScene& scene, int num_threads) const {
+  Image out;
+  SimulateInto(scene, num_threads, &out);
+  return out;
+}
+
+void CodedImageSimulator::SimulateInto(const LayerScene& scene, int num_threads,
+                                       Image* out_image) const {
   const Impl& s = *impl_;
   Ensure(scene.width() == s.width && scene.height() == s.height,
          "coded image: scene is " + std::to_string(scene.width()) + "x" +
@@ -358,16 +365,27 @@ Image CodedImageSimulator::Simulate(const LayerScene& scene, int num_threads) co
   Ensure(scene.layer_count() == s.layers,
          "coded image: scene has " + std::to_string(scene.layer_count()) +
              " layers but the PSF bank has " + std::to_string(s.layers));
-  // The linear model blurs the all-in-focus image I = sum_k M_k L_k.
+  // The linear model blurs the all-in-focus image I = sum_k M_k L_k (a labelled scene holds it;
+  // reading it in place avoids a fresh frame-sized allocation, whose page faults cost as much as
+  // the FFTs on some VMs).
   Image composite;
-  if (s.options.model == CodingModel::kLinear) composite = scene.Composite();
-  Image out(s.width, s.height, 3, 0.0f);
+  const float* composite_pixels = scene.SharedRadiance();
+  if (s.options.model == CodingModel::kLinear && !composite_pixels) {
+    composite = scene.Composite();
+    composite_pixels = composite.pixels.data();
+  }
+  Image& out = *out_image;
+  if (out.width != s.width || out.height != s.height || out.channels != 3) {
+    out = Image(s.width, s.height, 3, 0.0f);
+  } else if (s.options.model == CodingModel::kLinear) {
+    std::fill(out.pixels.begin(), out.pixels.end(), 0.0f);  // The linear model accumulates.
+  }
   const int tile_count = s.tiles_x * s.tiles_y;
   const int threads = std::min(ResolveThreadCount(num_threads), tile_count);
   std::vector<std::unique_ptr<Workspace>> workspaces;
   for (int t = 0; t < threads; ++t)
     workspaces.push_back(std::make_unique<Workspace>(s.n, s.spectrum_size, s.valid, s.layers));
-  TileRunner runner(s, scene, composite.pixels.data(), &out);
+  TileRunner runner(s, scene, composite_pixels, &out);
   ParallelFor(tile_count, threads, [&](int index, int thread) {
     const int tx = index % s.tiles_x;
     const int ty = index / s.tiles_x;
@@ -376,7 +394,6 @@ Image CodedImageSimulator::Simulate(const LayerScene& scene, int num_threads) co
     tile.h = std::min(s.valid, s.height - tile.y0);
     runner.Run(tile, workspaces[thread].get());
   });
-  return out;
 }
 
 }  // namespace codedvo::optics

@@ -69,6 +69,9 @@ class CodedImageSimulator {
   // depths (index 0 nearest). num_threads tiles run in parallel (<= 0: all cores). Throws if
   // the scene's size or layer count differ from the simulator's.
   Image Simulate(const LayerScene& scene, int num_threads) const;
+  // As Simulate, into *out, reusing its storage when it is already width x height x 3 (a batch
+  // or benchmark loop then allocates nothing frame-sized).
+  void SimulateInto(const LayerScene& scene, int num_threads, Image* out) const;
 
   int width() const;
   int height() const;

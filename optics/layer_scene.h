@@ -64,6 +64,9 @@ class LayerScene {
     if (!per_layer_radiance_) return radiance_[p * 3 + c];
     return radiance_[(static_cast<size_t>(k) * PixelCount() + p) * 3 + c];
   }
+  // The RGB image shared by all layers (interleaved, W * H * 3), or nullptr for per-layer
+  // radiance.
+  const float* SharedRadiance() const { return per_layer_radiance_ ? nullptr : radiance_.data(); }
   // Layer label of pixel p (labelled scenes only).
   int Label(size_t p) const { return labels_[p]; }
   // The all-in-focus image sum_k M_k L_k (for labelled scenes, the shared image).

@@ -241,6 +241,13 @@ TEST(CodedImage, ThreadCountAndConcurrentCallsDoNotChangeResults) {
                                 Options(CodingModel::kLayered, BorderMode::kZero, 16));
   const Image one = sim.Simulate(scene, 1);
   EXPECT_EQ(sim.Simulate(scene, 3).pixels, one.pixels);
+  // SimulateInto reuses a buffer with stale contents (the linear model must clear it first).
+  for (CodingModel model : {CodingModel::kLinear, CodingModel::kLayered}) {
+    const CodedImageSimulator reuse(bank, 70, 50, Options(model, BorderMode::kZero, 16));
+    Image out(70, 50, 3, 7.0f);
+    reuse.SimulateInto(scene, 2, &out);
+    EXPECT_EQ(out.pixels, reuse.Simulate(scene, 1).pixels) << CodingModelName(model);
+  }
   Image a, b;
   std::thread ta([&] { a = sim.Simulate(scene, 2); });
   std::thread tb([&] { b = sim.Simulate(scene, 1); });
