@@ -2,6 +2,7 @@
 // through `codedvo render`.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 
@@ -231,6 +232,56 @@ TEST(RenderCli, BadTrajectoryAndBadSceneGiveClearErrorsAndNoOutput) {
       << ReadTextFile(dir / "log4");
   EXPECT_TRUE(fs::exists(dir / "ok" / "render.json"));
   EXPECT_TRUE(fs::exists(dir / "ok" / "rgb" / "000000.png"));
+}
+
+}  // namespace
+}  // namespace codedvo::renderer
+
+namespace codedvo::renderer {
+namespace {
+
+// The shared real exports render sensibly from a generated handheld pose: mostly valid depth
+// inside the room's extent and a lit, finite image.
+TEST(SharedScenes, CornellBoxAndGodotLivingRoomRenderSensibly) {
+  const fs::path shared = fs::path(CODEDVO_SHARED_DIR) / "scenes";
+  struct Case {
+    fs::path file;
+    float environment;
+    float max_depth_m;
+  };
+  for (const Case& c : {Case{shared / "cornell-box/cornellBox-2.80-Eevee-gltf.gltf", 0.0f, 6.0f},
+                        Case{shared / "godot-living-room/living_room.glb", 1.0f, 60.0f}}) {
+    const scenes::Scene s = scenes::LoadSceneSource(c.file.string(), {});
+    RenderOptions o;
+    o.spp = 4;
+    o.max_bounces = 3;
+    o.environment = {c.environment, c.environment, c.environment};
+    const PathTracer tracer(s, o);
+    HandheldOptions h;
+    h.frames = 1;
+    const Trajectory t = MakeHandheldTrajectory(s, tracer.caster(), h);
+    PinholeCamera cam;
+    cam.width = 32;
+    cam.height = 24;
+    cam.fx = cam.fy = 24.0;
+    cam.cx = 15.5;
+    cam.cy = 11.5;
+    const RenderedFrame f = tracer.Render(cam, t.poses[0].WorldFromCam(), 0);
+    int valid = 0;
+    for (float d : f.depth_m.pixels) {
+      EXPECT_LT(d, c.max_depth_m) << c.file;
+      valid += d > 0.0f;
+    }
+    EXPECT_GT(valid, static_cast<int>(0.5 * f.depth_m.pixels.size())) << c.file;
+    double mean = 0;
+    for (float v : f.linear.pixels) {
+      ASSERT_TRUE(std::isfinite(v));
+      mean += v;
+    }
+    mean /= f.linear.pixels.size();
+    EXPECT_GT(mean, 0.005) << c.file;
+    EXPECT_LT(mean, 10.0) << c.file;
+  }
 }
 
 }  // namespace
