@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -46,6 +47,8 @@ struct CodeFlags {
   double noise_sigma = 0.01, full_well = 10000.0, read_noise = 5.0;
   uint64_t seed = 0;
   bool quiet = false;
+  int guard_px = 0;
+  double exposure = 1.0;
   // Options the user gave explicitly (they override --code-config).
   CLI::Option *model_opt, *border_opt, *colorspace_opt, *invalid_opt, *scale_opt, *bits_opt,
       *fft_opt, *noise_opt, *sigma_opt, *well_opt, *read_opt, *seed_opt;
@@ -96,6 +99,22 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// A sequence folder's layers/ must have been rendered for the bank's depths.
+void CheckLayerDepths(const RgbdDataset& dataset, const optics::PsfBank& bank) {
+  const std::vector<double>& layers = dataset.layer_depths_m;
+  if (layers.empty()) return;
+  bool same = layers.size() == bank.depths_m.size();
+  for (size_t i = 0; same && i < layers.size(); ++i)
+    same = std::abs(layers[i] - bank.depths_m[i]) <= 1e-6 * bank.depths_m[i];
+  if (!same) {
+    ThrowFileError(dataset.root / "camera.json",
+                   "layers/ were rendered for " + std::to_string(layers.size()) +
+                       " depths (render.layer_depths_m) that differ from the PSF bank's " +
+                       std::to_string(bank.depths_m.size()) +
+                       "; re-render with --depths-m or use the matching bank");
+  }
+}
+
 void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandContext& context) {
   optics::CodeFrameOptions options = ResolveOptions(f);
   const bool layers_only =
@@ -107,14 +126,17 @@ void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandCon
   SetPlanning(f.fft_planning, 1, &options);
   const auto start = std::chrono::steady_clock::now();
   const optics::PsfBank bank = ResolveBank(bank_flags);
-  const optics::CodeFrameFiles files{f.rgb, f.depth, f.layers,
-                                     fs::path(f.rgb.empty() ? f.layers : f.rgb).stem().string()};
+  optics::CodeFrameFiles files{f.rgb, f.depth, f.layers,
+                               fs::path(f.rgb.empty() ? f.layers : f.rgb).stem().string()};
+  files.layers_guard_px = f.guard_px;
+  files.layers_exposure = f.exposure;
+  Ensure(f.guard_px >= 0 && f.exposure > 0,
+         "code: --guard-px must be >= 0 and --exposure positive");
   for (const fs::path& p : {files.rgb, files.depth, files.layers}) {
     if (!p.empty() && !fs::exists(p)) ThrowFileError(p, "file not found");
   }
   int width = 0, height = 0;
-  optics::ReadFrameSize(layers_only ? optics::CodeFrameFiles{{}, {}, f.layers, {}} : files, options,
-                        &width, &height);
+  optics::ReadFrameSize(files, options, &width, &height);
   const optics::CodedImageSimulator simulator(bank, width, height, options.simulation);
   optics::CodeFrame(simulator, bank, files, options, f.out, f.threads);
 
@@ -163,9 +185,11 @@ void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandCont
   if (!todo.empty()) {
     SetPlanning(f.fft_planning, todo_count, &options);
     const bool use_layers = options.simulation.model == optics::CodingModel::kLayered;
+    if (use_layers && layer_stacks > 0) CheckLayerDepths(dataset, bank);
     auto files_of = [&](const RgbdFrameFiles& frame) {
-      return optics::CodeFrameFiles{frame.rgb, frame.depth, use_layers ? frame.layers : fs::path(),
-                                    frame.stem};
+      return optics::CodeFrameFiles{
+          frame.rgb,  frame.depth,      use_layers ? frame.layers : fs::path(),
+          frame.stem, dataset.guard_px, dataset.exposure};
     };
     int width = 0, height = 0;
     optics::ReadFrameSize(files_of(*todo[0]), options, &width, &height);
@@ -228,6 +252,18 @@ void AddCodeCommand(CLI::App& app, const CommandContext& context) {
                       "layer stack EXR (A.k, R.k G.k B.k per bank layer k); the layered model "
                       "uses it instead of bucketing --depth");
   command->add_option("--out", f->out, "coded image: .png (sRGB), .exr or .npy (linear)");
+  command
+      ->add_option("--guard-px", f->guard_px,
+                   "--layers: guard band of the stack in pixels per side, cropped after coding "
+                   "(batch mode: camera.json intrinsics.guard_px)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  command
+      ->add_option("--exposure", f->exposure,
+                   "--layers: factor from the stack's linear radiance to the output, as rgb/ "
+                   "(batch mode: camera.json exposure)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   command->add_option("--dataset", f->dataset,
                       "batch mode: an RGB-D folder (rgb/ + depth/, sequence folder, CodedVO/NYU, "
                       "or ICL-NUIM/TUM with associations.txt)");

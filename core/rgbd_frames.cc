@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/json_fields.h"
 
 namespace codedvo {
 namespace {
@@ -100,6 +101,25 @@ RgbdDataset ListTum(const fs::path& root, const fs::path& associations) {
   return dataset;
 }
 
+// The fields of camera.json that coding needs; other keys belong to the renderer.
+void ReadCameraJson(const fs::path& path, RgbdDataset* dataset) {
+  const nlohmann::json json = ReadJsonFile(path.string());
+  if (!json.is_object()) ThrowFileError(path, "expected a JSON object");
+  try {
+    if (json.contains("intrinsics") && json["intrinsics"].contains("guard_px"))
+      dataset->guard_px = json["intrinsics"]["guard_px"].get<int>();
+    if (json.contains("exposure")) dataset->exposure = json["exposure"].get<double>();
+    if (json.contains("render") && json["render"].contains("layer_depths_m"))
+      dataset->layer_depths_m = json["render"]["layer_depths_m"].get<std::vector<double>>();
+  } catch (const nlohmann::json::exception& e) {
+    ThrowFileError(
+        path,
+        std::string("bad intrinsics.guard_px, exposure or render.layer_depths_m: ") + e.what());
+  }
+  if (dataset->guard_px < 0) ThrowFileError(path, "intrinsics.guard_px is negative");
+  if (!(dataset->exposure > 0)) ThrowFileError(path, "exposure must be positive");
+}
+
 }  // namespace
 
 bool StemLess(const std::string& a, const std::string& b) {
@@ -141,6 +161,7 @@ RgbdDataset ListRgbdFrames(const fs::path& root, double depth_scale_override) {
     if (fs::exists(root / "camera.json")) {
       dataset.layout = "sequence";
       dataset.depth_scale = 5000.0;
+      ReadCameraJson(root / "camera.json", &dataset);
     } else if (png_depth) {
       dataset.layout = "codedvo-nyu";
       dataset.depth_scale = 1000.0;

@@ -4,7 +4,9 @@
 //   comments). The depth column is the one whose path lies under depth/ (ICL-NUIM lists depth
 //   first, TUM's associate.py rgb first). Depth PNGs are metres x 5000.
 // - "sequence": our sequence folders (camera.json present; see DESIGN.md): rgb/NNNNNN.png,
-//   depth/NNNNNN.exr (metres) or .png (x 5000), optional layers/NNNNNN.exr.
+//   depth/NNNNNN.exr (metres) or .png (x 5000), optional layers/NNNNNN.exr. camera.json's
+//   intrinsics.guard_px (layers/ are padded by it on every side), exposure (rgb/ =
+//   sRGB(exposure x linear radiance)) and render.layer_depths_m are read when present.
 // - "codedvo-nyu": CodedVO's / NYU layout: rgb/ and depth/ with 16-bit depth PNGs, metres x
 //   1000.
 // - "exr-depth": rgb/ and depth/ with EXR (or .npy) depth in metres (Blender exports).
@@ -30,6 +32,11 @@ struct RgbdDataset {
   std::string layout;                  // "tum", "sequence", "codedvo-nyu" or "exr-depth".
   double depth_scale = 5000.0;         // Integer depth PNG code values per metre.
   std::vector<RgbdFrameFiles> frames;  // In association order (tum) or by stem.
+  // Sequence folders (camera.json): guard band of layers/ in pixels, the exposure that maps
+  // linear radiance to rgb/, and the depths of the layer stack's layers (empty if unknown).
+  int guard_px = 0;
+  double exposure = 1.0;
+  std::vector<double> layer_depths_m;
 };
 
 // Lists the frames of root. depth_scale_override > 0 replaces the layout's default scale.

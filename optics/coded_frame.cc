@@ -184,19 +184,28 @@ LayerScene ReadLayerStack(const std::filesystem::path& path, int layer_count) {
                                 std::move(radiance));
 }
 
+bool UsesLayerStack(const CodeFrameFiles& files, const CodeFrameOptions& options) {
+  return !files.layers.empty() && options.simulation.model == CodingModel::kLayered;
+}
+
 LayerScene ReadFrameScene(const CodeFrameFiles& files, const CodeFrameOptions& options,
                           const PsfBank& bank) {
-  const bool use_layers =
-      !files.layers.empty() && options.simulation.model == CodingModel::kLayered;
-  if (use_layers) {
+  if (UsesLayerStack(files, options)) {
+    const int guard = files.layers_guard_px;
+    Ensure(guard >= 0, files.layers.string() + ": negative guard band");
     LayerScene scene = ReadLayerStack(files.layers, bank.DepthCount());
+    if (scene.width() <= 2 * guard || scene.height() <= 2 * guard) {
+      ThrowFileError(files.layers, "layer stack is " + SizeText(scene.width(), scene.height()) +
+                                       ", too small for a guard band of " + std::to_string(guard) +
+                                       " pixels");
+    }
     if (!files.rgb.empty() && std::filesystem::exists(files.rgb)) {
-      int width = 0, height = 0;
-      ReadFrameSize({files.rgb, {}, {}, {}}, options, &width, &height);
-      if (width != scene.width() || height != scene.height()) {
+      const Image rgb = ReadImage(files.rgb);
+      if (rgb.width + 2 * guard != scene.width() || rgb.height + 2 * guard != scene.height()) {
         ThrowFileError(files.layers, "layer stack is " + SizeText(scene.width(), scene.height()) +
                                          " but the RGB image " + files.rgb.string() + " is " +
-                                         SizeText(width, height));
+                                         SizeText(rgb.width, rgb.height) + " (guard band " +
+                                         std::to_string(guard) + " pixels)");
       }
     }
     return scene;
@@ -215,7 +224,8 @@ LayerScene ReadFrameScene(const CodeFrameFiles& files, const CodeFrameOptions& o
 
 void ReadFrameSize(const CodeFrameFiles& files, const CodeFrameOptions& options, int* width,
                    int* height) {
-  const Image image = files.rgb.empty() ? ReadImage(files.layers) : ReadImage(files.rgb);
+  const Image image = UsesLayerStack(files, options) || files.rgb.empty() ? ReadImage(files.layers)
+                                                                          : ReadImage(files.rgb);
   *width = image.width;
   *height = image.height;
 }
@@ -246,6 +256,16 @@ void CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
                        SizeText(simulator.width(), simulator.height()));
   }
   Image coded = simulator.Simulate(scene, num_threads);
+  if (UsesLayerStack(files, options)) {  // Exposure as rgb/, then drop the guard band.
+    const int g = files.layers_guard_px;
+    Image cropped(coded.width - 2 * g, coded.height - 2 * g, 3);
+    for (int y = 0; y < cropped.height; ++y)
+      for (int x = 0; x < cropped.width; ++x)
+        for (int c = 0; c < 3; ++c)
+          cropped.At(x, y, c) =
+              static_cast<float>(files.layers_exposure * coded.At(x + g, y + g, c));
+    coded = std::move(cropped);
+  }
   AddSensorNoise(options.noise, FrameKey(files.name), &coded);
   WriteCodedImage(out, coded, options);
 }

@@ -56,6 +56,9 @@ struct CodeFrameFiles {
   std::filesystem::path depth;   // Metric depth (.exr, .png with depth_scale, .npy).
   std::filesystem::path layers;  // Optional layer stack; the layered model uses it if set.
   std::string name;              // Frame name keying the sensor noise (e.g. the stem).
+  int layers_guard_px = 0;       // The layer stack is padded by this many pixels per side;
+                                 // the coded image is cropped back (renderer --guard).
+  double layers_exposure = 1.0;  // Multiplies the layer stack's radiance (rgb/'s exposure).
 };
 
 // Reads an RGB image as linear values (see the header comment). Throws naming the file if it is
@@ -68,12 +71,17 @@ Image ReadLinearRgb(const std::filesystem::path& path, Colorspace colorspace,
 // layer index beyond the bank, or non-finite / out-of-range values.
 LayerScene ReadLayerStack(const std::filesystem::path& path, int layer_count);
 
-// The scene of one frame: the layer stack if files.layers is set and the model is layered,
-// else RGB + depth assigned to the bank's depths. Checks that the sizes agree.
+// True when the frame is coded from its layer stack: files.layers is set and the model is
+// layered.
+bool UsesLayerStack(const CodeFrameFiles& files, const CodeFrameOptions& options);
+
+// The scene of one frame: the layer stack if UsesLayerStack, else RGB + depth assigned to the
+// bank's depths. Checks that the sizes agree (a stack is the RGB size plus the guard band).
 LayerScene ReadFrameScene(const CodeFrameFiles& files, const CodeFrameOptions& options,
                           const PsfBank& bank);
 
-// Width and height of the frame's scene, read from its files.
+// Width and height of the frame's scene (the padded stack size for layer stacks), read from its
+// files.
 void ReadFrameSize(const CodeFrameFiles& files, const CodeFrameOptions& options, int* width,
                    int* height);
 
@@ -82,7 +90,8 @@ void ReadFrameSize(const CodeFrameFiles& files, const CodeFrameOptions& options,
 void WriteCodedImage(const std::filesystem::path& path, const Image& linear,
                      const CodeFrameOptions& options);
 
-// Reads, simulates (num_threads within the frame), adds noise and writes out.
+// Reads, simulates (num_threads within the frame; the simulator is built for the scene size),
+// applies the layer stack's exposure and guard crop, adds noise and writes out.
 void CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
                const CodeFrameFiles& files, const CodeFrameOptions& options,
                const std::filesystem::path& out, int num_threads);

@@ -170,30 +170,37 @@ TEST_F(CodeCli, BatchExrDepthLayoutAndOutDir) {
 }
 
 // A sequence folder with layers/: the layered model takes coverage and layer radiance from the
-// stack (a uniform 0.25 radiance, which the layered model preserves exactly), not rgb/.
+// stack (a uniform 0.125 radiance, which the layered model preserves exactly), scales it by
+// camera.json's exposure (2) and crops the guard band (2 px), ignoring rgb/.
 TEST_F(CodeCli, BatchSequenceFolderUsesLayerStacks) {
   const fs::path data = MakeRgbdFolder(dir_ / "seq", {"000000", "000001"}, ".exr", 1);
-  WriteText(data / "camera.json", "{}");
+  const int g = 2;
+  nlohmann::json camera = {{"intrinsics", {{"guard_px", g}}},
+                           {"exposure", 2.0},
+                           {"render", {{"layer_depths_m", optics::OpticsOptions().DepthsM()}}}};
+  WriteText(data / "camera.json", camera.dump());
   ImageWriteOptions write;
   for (int k = 0; k < kLayers; ++k)
     for (const char* p : {"A", "R", "G", "B"})
       write.channel_names.push_back(std::string(p) + "." + std::to_string(k));
-  Image stack(kW, kH, 4 * kLayers, 0.0f);
-  for (int y = 0; y < kH; ++y) {
-    for (int x = 0; x < kW; ++x) {
+  Image stack(kW + 2 * g, kH + 2 * g, 4 * kLayers, 0.0f);
+  for (int y = 0; y < stack.height; ++y) {
+    for (int x = 0; x < stack.width; ++x) {
       const int near = x % 27, far = (x + 9) % 27;  // Two layers share each pixel.
       stack.At(x, y, 4 * near) += 0.4f;
       stack.At(x, y, 4 * far) += 0.6f;
       for (int k = 0; k < kLayers; ++k)
         for (int c = 1; c < 4; ++c)
-          stack.At(x, y, 4 * k + c) = 0.25f;
+          stack.At(x, y, 4 * k + c) = 0.125f;
     }
   }
   WriteImage(data / "layers" / "000000.exr", stack, write);
   WriteImage(data / "layers" / "000001.exr", stack, write);
-  const CliResult r = RunCli("code --dataset " + data.string() + " --model layered" + Bank());
+  CliResult r = RunCli("code --dataset " + data.string() + " --model layered" + Bank());
   ASSERT_EQ(r.status, 0) << r.output;
   const Image coded = ReadImage(data / "Codedphasecam-27Layered" / "000001.png");
+  ASSERT_EQ(coded.width, kW);
+  ASSERT_EQ(coded.height, kH);
   const float expected = std::round(LinearToSrgb(0.25f) * 255) / 255;
   for (float v : coded.pixels)
     ASSERT_NEAR(v, expected, 1e-6);
@@ -203,6 +210,21 @@ TEST_F(CodeCli, BatchSequenceFolderUsesLayerStacks) {
   // The linear model ignores layers/ and codes rgb/ + depth/.
   ASSERT_EQ(RunCli("code --dataset " + data.string() + Bank()).status, 0);
   EXPECT_NE(ReadImage(data / "Codedphasecam-27Linear" / "000001.png").pixels, coded.pixels);
+  // Layers rendered for other depths than the bank's: an error naming camera.json.
+  camera["render"]["layer_depths_m"] = {0.5, 1.0, 2.0};
+  WriteText(data / "camera.json", camera.dump());
+  r = RunCli("code --dataset " + data.string() + " --model layered --overwrite" + Bank());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("camera.json: layers/ were rendered for 3 depths"), std::string::npos)
+      << r.output;
+  // A guard band that does not match the stack's size: an error naming the stack.
+  camera["render"]["layer_depths_m"] = optics::OpticsOptions().DepthsM();
+  camera["intrinsics"]["guard_px"] = 1;
+  WriteText(data / "camera.json", camera.dump());
+  r = RunCli("code --dataset " + data.string() + " --model layered --overwrite" + Bank());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find(".exr: layer stack is 28x24 but the RGB image"), std::string::npos)
+      << r.output;
 }
 
 // ICL-NUIM lists depth first, TUM's associate.py rgb first; depth PNGs are metres x 5000.
