@@ -37,7 +37,9 @@ inline float SmithG1(float cos_v, float alpha) {
 }
 
 inline Vec3f Schlick(Vec3f f0, float cos_d) {
-  const float m = std::pow(1.0f - std::fmax(cos_d, 0.0f), 5.0f);
+  const float c = 1.0f - std::fmax(cos_d, 0.0f);
+  const float c2 = c * c;
+  const float m = c2 * c2 * c;
   return f0 + (Vec3f{1, 1, 1} - f0) * m;
 }
 
