@@ -133,7 +133,9 @@ bool StemLess(const std::string& a, const std::string& b) {
 RgbdDataset ListRgbdFrames(const fs::path& root, double depth_scale_override) {
   if (!fs::is_directory(root)) ThrowFileError(root, "dataset folder not found");
   RgbdDataset dataset;
-  if (fs::exists(root / "associations.txt")) {
+  // Our sequence folders carry associations.txt too (for TUM tools), but camera.json and the
+  // stem-named folders are the authority there: they hold the guard band and layer depths.
+  if (fs::exists(root / "associations.txt") && !fs::exists(root / "camera.json")) {
     dataset = ListTum(root, root / "associations.txt");
   } else {
     for (const char* sub : {"rgb", "depth"}) {

@@ -1,12 +1,13 @@
 // RGB-D dataset folders: which files make up each frame. Shared by `codedvo code` and the
 // evaluator. Layouts, detected in this order:
-// - "tum": ICL-NUIM / TUM RGB-D with associations.txt ("t1 path1 t2 path2" per line, '#'
-//   comments). The depth column is the one whose path lies under depth/ (ICL-NUIM lists depth
-//   first, TUM's associate.py rgb first). Depth PNGs are metres x 5000.
-// - "sequence": our sequence folders (camera.json present; see DESIGN.md): rgb/NNNNNN.png,
+// - "sequence": our sequence folders (camera.json present; see DESIGN.md; their
+//   associations.txt is ignored here): rgb/NNNNNN.png,
 //   depth/NNNNNN.exr (metres) or .png (x 5000), optional layers/NNNNNN.exr. camera.json's
 //   intrinsics.guard_px (layers/ are padded by it on every side), exposure (rgb/ =
 //   sRGB(exposure x linear radiance)) and render.layer_depths_m are read when present.
+// - "tum": ICL-NUIM / TUM RGB-D with associations.txt ("t1 path1 t2 path2" per line, '#'
+//   comments). The depth column is the one whose path lies under depth/ (ICL-NUIM lists depth
+//   first, TUM's associate.py rgb first). Depth PNGs are metres x 5000.
 // - "codedvo-nyu": CodedVO's / NYU layout: rgb/ and depth/ with 16-bit depth PNGs, metres x
 //   1000.
 // - "exr-depth": rgb/ and depth/ with EXR (or .npy) depth in metres (Blender exports).

@@ -179,6 +179,9 @@ TEST_F(CodeCli, BatchSequenceFolderUsesLayerStacks) {
                            {"exposure", 2.0},
                            {"render", {{"layer_depths_m", optics::OpticsOptions().DepthsM()}}}};
   WriteText(data / "camera.json", camera.dump());
+  // The renderer writes a TUM index too; camera.json must still win (guard band, layers/).
+  WriteText(data / "associations.txt",
+            "0 rgb/000000.png 0 depth/000000.png\n1 rgb/000001.png 1 depth/000001.png\n");
   ImageWriteOptions write;
   for (int k = 0; k < kLayers; ++k)
     for (const char* p : {"A", "R", "G", "B"})
