@@ -24,6 +24,7 @@ demo: build
 	@scripts/demo $(BUILD_DIR)/bin/codedvo out/demo
 
 bench: build
+	@scripts/setup bench
 	@scripts/bench $(BUILD_DIR)
 
 golden: build
