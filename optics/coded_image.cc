@@ -11,17 +11,6 @@
 namespace codedvo::optics {
 namespace {
 
-// Image coordinate that supplies coordinate x of a padded row of length size, or -1 (zero).
-int SourceCoordinate(int x, int size, BorderMode border) {
-  if (x >= 0 && x < size) return x;
-  if (border == BorderMode::kZero) return -1;
-  if (size == 1) return 0;
-  const int period = 2 * (size - 1);
-  x %= period;
-  if (x < 0) x += period;
-  return x < size ? x : period - x;
-}
-
 // out = a * h (complex, elementwise).
 void Multiply(const fftwf_complex* a, const fftwf_complex* h, fftwf_complex* out, int count) {
   for (int i = 0; i < count; ++i) {
@@ -150,8 +139,8 @@ class TileRunner {
     const int n = s_.n;
     std::vector<int> xs(n), ys(n);
     for (int u = 0; u < n; ++u) {
-      xs[u] = SourceCoordinate(tile.x0 - s_.radius + u, s_.width, s_.options.border);
-      ys[u] = SourceCoordinate(tile.y0 - s_.radius + u, s_.height, s_.options.border);
+      xs[u] = BorderSource(tile.x0 - s_.radius + u, s_.width, s_.options.border);
+      ys[u] = BorderSource(tile.y0 - s_.radius + u, s_.height, s_.options.border);
     }
     for (int v = 0; v < n; ++v) {
       for (int u = 0; u < n; ++u) {

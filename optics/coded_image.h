@@ -31,6 +31,19 @@ namespace codedvo::optics {
 enum class CodingModel { kLinear, kLayered };
 enum class BorderMode { kZero, kReflect };
 
+// The image coordinate that supplies coordinate x of a padded row of length size: x itself
+// inside, -1 (a zero) outside under kZero, the mirror image without repeating the edge
+// (numpy's 'reflect') under kReflect.
+inline int BorderSource(int x, int size, BorderMode border) {
+  if (x >= 0 && x < size) return x;
+  if (border == BorderMode::kZero) return -1;
+  if (size == 1) return 0;
+  const int period = 2 * (size - 1);
+  x %= period;
+  if (x < 0) x += period;
+  return x < size ? x : period - x;
+}
+
 // "linear" / "layered"; throws naming the value otherwise.
 CodingModel ParseCodingModel(const std::string& name);
 std::string CodingModelName(CodingModel model);

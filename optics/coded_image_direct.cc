@@ -9,16 +9,6 @@
 namespace codedvo::optics {
 namespace {
 
-int Source(int x, int size, BorderMode border) {
-  if (x >= 0 && x < size) return x;
-  if (border == BorderMode::kZero) return -1;
-  if (size == 1) return 0;
-  const int period = 2 * (size - 1);
-  x %= period;
-  if (x < 0) x += period;
-  return x < size ? x : period - x;
-}
-
 // Per layer, an integral image of "mask non-zero" over the padded image, to test in O(1)
 // whether a layer's mask is zero over a kernel window.
 class NonZeroCounts {
@@ -29,9 +19,9 @@ class NonZeroCounts {
     for (int k = 0; k < scene.layer_count(); ++k) {
       int* table = counts_.data() + static_cast<size_t>(k) * (w_ + 1) * (h_ + 1);
       for (int y = 0; y < h_; ++y) {
-        const int sy = Source(y - radius, scene.height(), border);
+        const int sy = BorderSource(y - radius, scene.height(), border);
         for (int x = 0; x < w_; ++x) {
-          const int sx = Source(x - radius, scene.width(), border);
+          const int sx = BorderSource(x - radius, scene.width(), border);
           const bool nz = sx >= 0 && sy >= 0 &&
                           scene.Mask(k, static_cast<size_t>(sy) * scene.width() + sx) != 0;
           table[(y + 1) * (w_ + 1) + x + 1] = nz + table[y * (w_ + 1) + x + 1] +
@@ -99,10 +89,10 @@ Image SimulateDirect(const PsfBank& bank, const LayerScene& scene, const CodedIm
           if (layered && !nonzero.Any(k, x, y)) continue;
           double a = 0, b = 0, e = 0;
           for (int row = 0; row < kernel; ++row) {
-            const int sy = Source(y - (row - r), height, border);
+            const int sy = BorderSource(y - (row - r), height, border);
             if (sy < 0) continue;
             for (int col = 0; col < kernel; ++col) {
-              const int sx = Source(x - (col - r), width, border);
+              const int sx = BorderSource(x - (col - r), width, border);
               if (sx < 0) continue;
               const double h = bank.At(k, row, col, c);
               const size_t q = static_cast<size_t>(sy) * width + sx;

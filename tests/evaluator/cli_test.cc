@@ -16,29 +16,13 @@
 #include "core/image_io.h"
 #include "core/trajectory.h"
 #include "tests/core/test_dir.h"
+#include "tests/test_util.h"
 
 namespace codedvo {
 namespace {
 
-struct CliResult {
-  int status = -1;
-  std::string output;  // stdout (and stderr when merged).
-};
-
-CliResult Cli(const std::string& args, bool merge_stderr = true) {
-  const std::string command =
-      std::string(CODEDVO_CLI) + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
-  CliResult run;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return run;
-  char buffer[4096];
-  size_t n = 0;
-  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0)
-    run.output.append(buffer, n);
-  const int status = pclose(pipe);
-  run.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
+using testing::CliResult;
+using testing::RunCli;
 
 std::string Q(const std::filesystem::path& p) {
   return "'" + p.string() + "'";
@@ -64,9 +48,10 @@ void WriteTrajectories(const testing::TempDir& dir) {
 TEST(EvalCli, AteJsonRecordAndTable) {
   testing::TempDir dir;
   WriteTrajectories(dir);
-  const CliResult run = Cli("eval ate --gt " + Q(dir / "gt.txt") + " --est " + Q(dir / "est.txt") +
-                                " --json --label mine --record " + Q(dir / "r/ate.json"),
-                            false);
+  const CliResult run =
+      RunCli("eval ate --gt " + Q(dir / "gt.txt") + " --est " + Q(dir / "est.txt") +
+                 " --json --label mine --record " + Q(dir / "r/ate.json"),
+             false);
   ASSERT_EQ(run.status, 0) << run.output;
   const nlohmann::json j = nlohmann::json::parse(run.output);
   for (const char* key : {"pairs", "ate_rmse", "ate_mean", "ate_median", "ate_max", "scale"})
@@ -79,7 +64,7 @@ TEST(EvalCli, AteJsonRecordAndTable) {
   EXPECT_EQ(record["stats"]["ate_rmse"], j["ate_rmse"]);
   EXPECT_EQ(record["info"]["label"], "mine");
 
-  const CliResult rpe = Cli(
+  const CliResult rpe = RunCli(
       "eval rpe --gt " + Q(dir / "gt.txt") + " --est " + Q(dir / "est.txt") + " --json --delta 5",
       false);
   ASSERT_EQ(rpe.status, 0) << rpe.output;
@@ -88,7 +73,7 @@ TEST(EvalCli, AteJsonRecordAndTable) {
   EXPECT_EQ(r["rpe_pairs"], 11);
 
   const CliResult table =
-      Cli("table " + Q(dir / "r/ate.json") + " --format csv --columns ate_rmse,pairs");
+      RunCli("table " + Q(dir / "r/ate.json") + " --format csv --columns ate_rmse,pairs");
   ASSERT_EQ(table.status, 0) << table.output;
   EXPECT_EQ(table.output.rfind("run,ate_rmse,pairs,source\nmine,", 0), 0u) << table.output;
   EXPECT_NE(table.output.find(",60," + (dir / "r/ate.json").string()), std::string::npos);
@@ -99,9 +84,9 @@ TEST(EvalCli, DepthJsonPerFrameAndRecord) {
   Image gt(4, 3, 1, 2.0f), pred(4, 3, 1, 2.5f);
   WriteDepth(dir / "gt/000000.png", gt, 5000.0);
   WriteDepth(dir / "pred/000000.exr", pred, 1.0);
-  const CliResult run = Cli("eval depth --gt " + Q(dir / "gt") + " --pred " + Q(dir / "pred") +
-                                " --json --per-frame " + Q(dir / "out/frames.csv"),
-                            false);
+  const CliResult run = RunCli("eval depth --gt " + Q(dir / "gt") + " --pred " + Q(dir / "pred") +
+                                   " --json --per-frame " + Q(dir / "out/frames.csv"),
+                               false);
   ASSERT_EQ(run.status, 0) << run.output;
   const nlohmann::json j = nlohmann::json::parse(run.output);
   EXPECT_DOUBLE_EQ(j["l1"].get<double>(), 0.5);
@@ -165,7 +150,7 @@ TEST(EvalCli, BadInputsFailCleanly) {
   };
   for (const BadCase& c : cases) {
     SCOPED_TRACE(c.name);
-    const CliResult run = Cli(Expand(c.args, dir.path().string()));
+    const CliResult run = RunCli(Expand(c.args, dir.path().string()));
     EXPECT_NE(run.status, 0);
     EXPECT_NE(run.output.find(Expand(c.expected, dir.path().string())), std::string::npos)
         << run.output;
@@ -187,10 +172,10 @@ int DistinctColours(const Image& image) {
 TEST(PlotCli, TrajectoryPlotHasTheRequestedSizeAndContent) {
   testing::TempDir dir;
   WriteTrajectories(dir);
-  const CliResult run =
-      Cli("plot trajectory --gt " + Q(dir / "gt.txt") + " --est " + Q(dir / "est.txt") + " --est " +
-          Q(dir / "gt.txt") + " --label noisy --label perfect --width 900 --height 500 --out " +
-          Q(dir / "fig/traj.png"));
+  const CliResult run = RunCli("plot trajectory --gt " + Q(dir / "gt.txt") + " --est " +
+                               Q(dir / "est.txt") + " --est " + Q(dir / "gt.txt") +
+                               " --label noisy --label perfect --width 900 --height 500 --out " +
+                               Q(dir / "fig/traj.png"));
   ASSERT_EQ(run.status, 0) << run.output;
   const Image png = ReadImage(dir / "fig/traj.png");
   EXPECT_EQ(png.width, 900);
@@ -222,9 +207,9 @@ TEST(PlotCli, DepthGridHasTheExpectedLayout) {
   WriteImage(dir / "rgb/000000.png", rgb);
   WriteImage(dir / "coded/000000.png", rgb);
   const CliResult run =
-      Cli("plot depth --gt " + Q(dir / "gt") + " --rgb " + Q(dir / "rgb") + " --coded " +
-          Q(dir / "coded") + " --pred A=" + Q(dir / "a") + " --pred B=" + Q(dir / "b") +
-          " --tile-width 128 --out " + Q(dir / "fig/depth.png"));
+      RunCli("plot depth --gt " + Q(dir / "gt") + " --rgb " + Q(dir / "rgb") + " --coded " +
+             Q(dir / "coded") + " --pred A=" + Q(dir / "a") + " --pred B=" + Q(dir / "b") +
+             " --tile-width 128 --out " + Q(dir / "fig/depth.png"));
   ASSERT_EQ(run.status, 0) << run.output;
   const Image png = ReadImage(dir / "fig/depth.png");
   // 5 columns of 128 px + 4 px gaps, a 110 px colour bar; a 36 px header and one 96 px row.

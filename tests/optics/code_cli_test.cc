@@ -21,29 +21,16 @@
 #include "optics/psf_bank_io.h"
 #include "tests/core/test_dir.h"
 #include "tests/optics/coded_test_util.h"
+#include "tests/test_util.h"
 
 namespace codedvo {
 namespace {
 
+using testing::CliResult;
+using testing::RunCli;
+
 namespace fs = std::filesystem;
 constexpr int kW = 24, kH = 20, kLayers = 27, kKernel = 5;
-
-struct CliResult {
-  int status = -1;
-  std::string output;
-};
-
-CliResult RunCli(const std::string& args) {
-  CliResult result;
-  const std::string command = std::string(CODEDVO_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  char buffer[4096];
-  while (pipe && fgets(buffer, sizeof(buffer), pipe))
-    result.output += buffer;
-  const int raw = pipe ? pclose(pipe) : -1;
-  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return result;
-}
 
 // A 27-layer bank of 5x5 asymmetric kernels (the default optics depths linspace(0.5, 6, 27)).
 fs::path WriteBank(const fs::path& dir) {

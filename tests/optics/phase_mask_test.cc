@@ -10,25 +10,17 @@
 #include "optics/phase_mask.h"
 #include "tests/core/test_dir.h"
 #include "tests/optics/optics_test_util.h"
+#include "tests/test_util.h"
 
 namespace codedvo::optics {
 namespace {
+
+using testing::ErrorOf;
 
 using testing::ReferencePath;
 
 void WriteText(const std::filesystem::path& path, const std::string& text) {
   std::ofstream(path) << text;
-}
-
-// The message of the codedvo::Error that body throws ("" if none).
-template <typename Body>
-std::string ErrorOf(Body body) {
-  try {
-    body();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 std::string Matrix(int n, const std::string& value) {

@@ -15,21 +15,14 @@
 #include "optics/psf_bank_io.h"
 #include "tests/core/test_dir.h"
 #include "tests/optics/optics_test_util.h"
+#include "tests/test_util.h"
 
 namespace codedvo::optics {
 namespace {
 
-using testing::ReferencePath;
+using testing::ErrorOf;
 
-template <typename Body>
-std::string ErrorOf(Body body) {
-  try {
-    body();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ReferencePath;
 
 #define EXPECT_ERROR_HAS(body, text)                     \
   do {                                                   \

@@ -12,29 +12,16 @@
 #include "optics/psf_bank_io.h"
 #include "tests/core/test_dir.h"
 #include "tests/optics/optics_test_util.h"
+#include "tests/test_util.h"
 
 namespace codedvo {
 namespace {
 
+using testing::CliResult;
+using testing::RunCli;
+
 namespace fs = std::filesystem;
 using testing::ReferencePath;
-
-struct CliResult {
-  int status = -1;
-  std::string output;  // stdout and stderr.
-};
-
-CliResult RunCli(const std::string& args) {
-  CliResult result;
-  const std::string command = std::string(CODEDVO_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  char buffer[4096];
-  while (pipe && fgets(buffer, sizeof(buffer), pipe))
-    result.output += buffer;
-  const int raw = pipe ? pclose(pipe) : -1;
-  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return result;
-}
 
 const std::string kFisher = ReferencePath("phasecam3d/FisherMask_HeightMap.txt");
 

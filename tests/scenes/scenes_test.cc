@@ -15,26 +15,18 @@
 #include "scenes/gltf_loader.h"
 #include "scenes/gltf_writer.h"
 #include "tests/core/test_dir.h"
+#include "tests/test_util.h"
 
 namespace codedvo::scenes {
 namespace {
+
+using testing::ErrorOf;
 
 namespace fs = std::filesystem;
 const fs::path kFixture = fs::path(CODEDVO_TEST_DIR) / "data/scenes/tiny.gltf";
 const fs::path kShared = fs::path(CODEDVO_SHARED_DIR) / "scenes";
 const fs::path kCornell = kShared / "cornell-box/cornellBox-2.80-Eevee-gltf.gltf";
 const fs::path kGodot = kShared / "godot-living-room/living_room.glb";
-
-// Runs f and returns the codedvo::Error message ("" if nothing was thrown).
-template <typename F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 void WriteBytes(const fs::path& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary);
