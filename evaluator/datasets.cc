@@ -7,6 +7,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image_io.h"
+#include "core/json_fields.h"
 #include "evaluator/association.h"
 
 namespace codedvo {
@@ -92,6 +93,8 @@ RgbdDataset AssociateTumIndices(const fs::path& root, std::vector<double>* times
 }
 
 DatasetKind Detect(const fs::path& root) {
+  // Our sequence folders carry a TUM associations.txt too; camera.json identifies them.
+  if (fs::is_regular_file(root / "camera.json")) return DatasetKind::kSequence;
   if (fs::is_regular_file(root / "associations.txt")) {
     const auto lines = IndexLines(root / "associations.txt");
     if (!lines.empty() && lines[0].second.size() == 4 && LooksLikeDepthPath(lines[0].second[1])) {
@@ -99,11 +102,25 @@ DatasetKind Detect(const fs::path& root) {
     }
     return DatasetKind::kTum;
   }
-  if (fs::is_regular_file(root / "camera.json")) return DatasetKind::kSequence;
   if (fs::is_regular_file(root / "depth.txt") && fs::is_regular_file(root / "rgb.txt")) {
     return DatasetKind::kTum;
   }
   return DatasetKind::kCodedVo;
+}
+
+// camera.json's intrinsics {fx, fy, cx, cy} (pixels), as the renderer writes them. Leaves the
+// dataset without intrinsics when the file has none.
+void ReadSequenceIntrinsics(const fs::path& path, EvalDataset* dataset) {
+  const nlohmann::json json = ReadJsonFile(path.string());
+  if (!json.is_object() || !json.contains("intrinsics")) return;
+  const nlohmann::json& k = json["intrinsics"];
+  try {
+    dataset->intrinsics = {k.at("fx").get<double>(), k.at("fy").get<double>(),
+                           k.at("cx").get<double>(), k.at("cy").get<double>()};
+  } catch (const nlohmann::json::exception& e) {
+    ThrowFileError(path, std::string("intrinsics need numbers fx, fy, cx, cy: ") + e.what());
+  }
+  dataset->has_intrinsics = true;
 }
 
 }  // namespace
@@ -206,6 +223,9 @@ EvalDataset OpenEvalDataset(const fs::path& root, DatasetKind kind) {
     dataset.reflect_ground_truth = true;
     dataset.has_intrinsics = true;
     dataset.intrinsics = IclNuimIntrinsics();
+  }
+  if (dataset.kind == DatasetKind::kSequence && fs::is_regular_file(root / "camera.json")) {
+    ReadSequenceIntrinsics(root / "camera.json", &dataset);
   }
   if (fs::is_regular_file(root / "groundtruth.txt")) dataset.groundtruth = root / "groundtruth.txt";
   return dataset;

@@ -45,12 +45,14 @@ struct EvalDataset {
   std::filesystem::path groundtruth;         // groundtruth.txt, or empty.
   bool reflect_ground_truth = false;         // ICL-NUIM: apply ReflectIclNuim.
   bool has_intrinsics = false;               // Whether intrinsics are known for the dataset.
-  PinholeIntrinsics intrinsics;              // For use with the PNGs (ICL-NUIM: fy = +480).
+  PinholeIntrinsics intrinsics;              // For use with the PNGs (ICL-NUIM: fy = +480;
+                                             // sequence folders: camera.json's).
 };
 
-// Opens a sequence root. kAuto picks ICL-NUIM if associations.txt lists depth first, TUM if it
+// Opens a sequence root. kAuto picks our sequence folder if camera.json exists (its
+// intrinsics are read), ICL-NUIM if associations.txt lists depth first, TUM if it
 // lists rgb first or if only rgb.txt and depth.txt exist (then associated as associate.py, max
-// difference 0.02 s), else core's layouts: "sequence" (camera.json) or CodedVO / NYU. Forcing
+// difference 0.02 s), else CodedVO / NYU. Forcing
 // kIclNuim on an rgb-first folder still applies the ICL-NUIM fixes. Throws naming the folder or
 // index file:line for a missing folder, a malformed index, or a listed file that is missing.
 EvalDataset OpenEvalDataset(const std::filesystem::path& root, DatasetKind kind);

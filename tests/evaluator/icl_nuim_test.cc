@@ -123,6 +123,44 @@ TEST(Datasets, TumRgbFirstAndIndexOnlyFolders) {
   }
 }
 
+// Our sequence folders carry associations.txt (rgb first) for TUM tools; camera.json still makes
+// them sequence folders, with the renderer's intrinsics and rgb.txt's timestamps.
+TEST(Datasets, SequenceFolderWithCameraJsonAndAssociations) {
+  testing::TempDir dir;
+  std::string associations;
+  for (int i = 0; i < 3; ++i) {
+    char stem[16];
+    std::snprintf(stem, sizeof(stem), "%06d", i);
+    WriteImage(dir / "seq/rgb" / (std::string(stem) + ".png"), Image(2, 2, 3, 0.5f));
+    WriteDepth(dir / "seq/depth" / (std::string(stem) + ".exr"), Image(2, 2, 1, 2.0f), 1.0);
+    WriteDepth(dir / "seq/depth" / (std::string(stem) + ".png"), Image(2, 2, 1, 2.0f), 5000.0);
+    const std::string t = std::to_string(i / 30.0);
+    associations += t + " rgb/" + stem + ".png " + t + " depth/" + stem + ".png\n";
+  }
+  WriteTextFileAtomically(dir / "seq/associations.txt", associations);
+  WriteTextFileAtomically(dir / "seq/camera.json",
+                          R"({"intrinsics": {"width": 2, "height": 2, "fx": 481.2, "fy": 480,
+                               "cx": 319.5, "cy": 239.5, "guard_px": 0}})");
+  const EvalDataset seq = OpenEvalDataset(dir / "seq", DatasetKind::kAuto);
+  EXPECT_EQ(seq.kind, DatasetKind::kSequence);
+  EXPECT_EQ(seq.listing.layout, "sequence");
+  ASSERT_EQ(seq.listing.frames.size(), 3u);
+  EXPECT_EQ(seq.listing.frames[2].depth.extension(), ".exr");
+  EXPECT_NEAR(seq.timestamps_s[2], 2 / 30.0, 1e-6);
+  ASSERT_TRUE(seq.has_intrinsics);
+  EXPECT_EQ(seq.intrinsics.fx, 481.2);
+  EXPECT_EQ(seq.intrinsics.cy, 239.5);
+  EXPECT_FALSE(seq.reflect_ground_truth);
+  // Intrinsics that are not numbers are an error naming camera.json.
+  WriteTextFileAtomically(dir / "seq/camera.json", R"({"intrinsics": {"fx": "wide"}})");
+  try {
+    OpenEvalDataset(dir / "seq", DatasetKind::kAuto);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("camera.json: intrinsics"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Datasets, CodedVoFolderWithCodedImages) {
   testing::TempDir dir;
   for (const char* stem : {"000001", "000002"}) {
