@@ -1,4 +1,6 @@
 # Thin wrapper over CMake (as in Neovim). Every goal runs scripts/setup first.
+# Keep the nested makes that cmake --build runs from printing every folder they enter.
+MAKEFLAGS += --no-print-directory
 BUILD_DIR ?= build
 BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
