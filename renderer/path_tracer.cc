@@ -57,6 +57,7 @@ struct PathTracer::Lights {
   std::vector<float> pmf;             // Per scene triangle: selection probability (0 if none).
   std::vector<float> area;            // Per emissive triangle.
   float punctual_probability = 0.0f;  // Probability of choosing a punctual light.
+  bool any = false;                   // Any punctual light or emissive triangle.
 };
 
 void RenderOptions::Check() const {
@@ -138,6 +139,7 @@ PathTracer::PathTracer(const scenes::Scene& scene, const RenderOptions& options)
         static_cast<float>(weights[j] / total) * (1.0f - l.punctual_probability);
   }
   if (!l.cdf.empty()) l.cdf.back() = 1.0f;
+  l.any = has_area || has_punctual;
 }
 
 PathTracer::~PathTracer() = default;
@@ -250,13 +252,19 @@ class Integrator {
           std::fmax(1.0f, scenes::MaxComponent({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}));
       const Vec3f x = p + ng * eps;
       const uint32_t pair = 1 + bounce * kPairsPerBounce;
-      float u_light, v_light, u_select, u_lobe, u_bsdf, v_bsdf, u_rr, unused;
-      sampler.Get2D(index, pair, &u_light, &v_light);
+      // Only the dimensions this bounce uses are drawn (a sample's value depends on its pair
+      // alone, so skipping unused ones changes nothing): without lights there is no next-event
+      // estimate, and the roulette dimension is drawn only where roulette is played.
+      float u_bsdf, v_bsdf, u_lobe;
       sampler.Get2D(index, pair + 1, &u_bsdf, &v_bsdf);
-      sampler.Get2D(index, pair + 2, &u_select, &u_lobe);
-      sampler.Get2D(index, pair + 3, &u_rr, &unused);
-
-      radiance += beta * SampleLight(sp, x, ng, wo, to_local, u_select, u_light, v_light, rays);
+      if (lights_.any) {
+        float u_light, v_light, u_select;
+        sampler.Get2D(index, pair, &u_light, &v_light);
+        sampler.Get2D(index, pair + 2, &u_select, &u_lobe);
+        radiance += beta * SampleLight(sp, x, ng, wo, to_local, u_select, u_light, v_light, rays);
+      } else {
+        u_lobe = sampler.GetV(index, pair + 2);
+      }
 
       Vec3f wi_local, f;
       float pdf;
@@ -267,7 +275,7 @@ class Integrator {
       prev_pdf = pdf;
       if (bounce + 1 >= opt_.roulette_bounce) {
         const float q = std::fmin(0.95f, scenes::MaxComponent(beta));
-        if (!(u_rr < q)) break;
+        if (!(sampler.GetU(index, pair + 3) < q)) break;
         beta *= 1.0f / q;
       }
       o = x;

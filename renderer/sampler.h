@@ -11,11 +11,10 @@
 namespace codedvo::renderer {
 
 inline uint32_t ReverseBits(uint32_t x) {
+  x = __builtin_bswap32(x);  // Reverses the bytes; the three steps below reverse within bytes.
   x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
   x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
-  x = ((x >> 4) & 0x0F0F0F0Fu) | ((x & 0x0F0F0F0Fu) << 4);
-  x = ((x >> 8) & 0x00FF00FFu) | ((x & 0x00FF00FFu) << 8);
-  return (x >> 16) | (x << 16);
+  return ((x >> 4) & 0x0F0F0F0Fu) | ((x & 0x0F0F0F0Fu) << 4);
 }
 
 // Laine-Karras style permutation (Burley 2020, listing 3).
@@ -32,11 +31,13 @@ inline uint32_t NestedUniformScramble(uint32_t x, uint32_t seed) {
   return ReverseBits(LaineKarrasPermutation(ReverseBits(x), seed));
 }
 
-// Sobol dimension 1 generator matrix applied to one byte of the index (v_k = v_{k-1} ^
-// (v_{k-1} >> 1), v_0 = 2^31), as 4 x 256 XOR tables: the sample is the XOR of four lookups.
-struct SobolTables {
+// Sobol dimension 1 generator matrix (v_k = v_{k-1} ^ (v_{k-1} >> 1), v_0 = 2^31) conjugated by
+// bit reversal, R(y) = ReverseBits(Sobol1(ReverseBits(y))), as 4 x 256 XOR tables: R is linear
+// over GF(2), so R(y) is the XOR of four byte lookups. Working in the reversed domain lets
+// Get2D skip the bit reversals that cancel between Owen scrambling and Sobol dimension 0.
+struct ReversedSobolTables {
   uint32_t table[4][256];
-  SobolTables() {
+  ReversedSobolTables() {
     uint32_t v[32];
     v[0] = 1u << 31;
     for (int k = 1; k < 32; ++k)
@@ -45,18 +46,17 @@ struct SobolTables {
       for (int x = 0; x < 256; ++x) {
         uint32_t r = 0;
         for (int bit = 0; bit < 8; ++bit)
-          if (x & (1 << bit)) r ^= v[8 * b + bit];
+          if (x & (1 << bit)) r ^= ReverseBits(v[31 - (8 * b + bit)]);
         table[b][x] = r;
       }
   }
 };
 
-// Sobol dimension 0 (bit reversal) and dimension 1.
-inline uint32_t Sobol(uint32_t index, int dim) {
-  if (dim == 0) return ReverseBits(index);
-  static const SobolTables tables;  // Immutable constants, built once.
-  return tables.table[0][index & 0xFF] ^ tables.table[1][(index >> 8) & 0xFF] ^
-         tables.table[2][(index >> 16) & 0xFF] ^ tables.table[3][index >> 24];
+// R(y) = ReverseBits(Sobol1(ReverseBits(y))) (see ReversedSobolTables).
+inline uint32_t ReversedSobol1(uint32_t y) {
+  static const ReversedSobolTables tables;  // Immutable constants, built once.
+  return tables.table[0][y & 0xFF] ^ tables.table[1][(y >> 8) & 0xFF] ^
+         tables.table[2][(y >> 16) & 0xFF] ^ tables.table[3][y >> 24];
 }
 
 inline uint64_t Mix64(uint64_t x) {
@@ -77,19 +77,56 @@ inline float ToUnitFloat(uint32_t x) {
 class PixelSampler {
  public:
   PixelSampler(uint64_t seed, uint64_t frame, uint64_t pixel)
-      : key_(Mix64(Mix64(Mix64(seed) ^ frame) ^ (pixel * 0x9E3779B97F4A7C15ull))) {}
+      : key_(Mix64(Mix64(Mix64(seed) ^ frame) ^ (pixel * 0x9E3779B97F4A7C15ull))) {
+    for (uint32_t pair = 0; pair < kCachedPairs; ++pair)
+      seeds_[pair] = PairSeeds(pair);
+  }
 
   // Sample index's point of dimension pair `pair`, in [0, 1)^2.
-  void Get2D(uint32_t index, uint32_t pair, float* u, float* v) const {
-    const uint64_t h = Mix64(key_ ^ (static_cast<uint64_t>(pair) * 0xD1B54A32D192ED03ull));
-    const uint32_t shuffled = NestedUniformScramble(index, static_cast<uint32_t>(h));
-    *u = ToUnitFloat(NestedUniformScramble(Sobol(shuffled, 0), static_cast<uint32_t>(h >> 32)));
-    *v = ToUnitFloat(
-        NestedUniformScramble(Sobol(shuffled, 1), static_cast<uint32_t>(Mix64(h) >> 32)));
+  // With shuffled = NestedUniformScramble(index, s0) (Owen-scrambled index, Burley listing 5),
+  // u = NestedUniformScramble(Sobol0(shuffled), s1) and v = NestedUniformScramble(Sobol1(shuffled),
+  // s2). Since Sobol0 = ReverseBits, x = ReverseBits(shuffled) = LK(ReverseBits(index), s0) gives
+  // u = ReverseBits(LK(shuffled, s1)) and v = ReverseBits(LK(R(x), s2)) with R the reversed
+  // Sobol matrix: the same values with four bit reversals instead of nine.
+  // Always inlined: the per-bounce calls are independent multiply chains that overlap.
+  [[gnu::always_inline]] void Get2D(uint32_t index, uint32_t pair, float* u, float* v) const {
+    const Seeds s = Lookup(pair);
+    const uint32_t x = Shuffle(index, s);
+    *u = ToUnitFloat(ReverseBits(LaineKarrasPermutation(ReverseBits(x), s.s1)));
+    *v = ToUnitFloat(ReverseBits(LaineKarrasPermutation(ReversedSobol1(x), s.s2)));
+  }
+  // The u (first) coordinate of Get2D alone, for pairs of which only u is used.
+  [[gnu::always_inline]] float GetU(uint32_t index, uint32_t pair) const {
+    const Seeds s = Lookup(pair);
+    return ToUnitFloat(ReverseBits(LaineKarrasPermutation(ReverseBits(Shuffle(index, s)), s.s1)));
+  }
+  // The v (second) coordinate of Get2D alone, for pairs of which only v is used.
+  [[gnu::always_inline]] float GetV(uint32_t index, uint32_t pair) const {
+    const Seeds s = Lookup(pair);
+    return ToUnitFloat(
+        ReverseBits(LaineKarrasPermutation(ReversedSobol1(Shuffle(index, s)), s.s2)));
   }
 
  private:
+  struct Seeds {
+    uint32_t s0, s1, s2;
+  };
+  // Pairs whose scrambling seeds are hashed once per pixel (the pixel jitter and 9 bounces).
+  static constexpr uint32_t kCachedPairs = 40;
+
+  Seeds Lookup(uint32_t pair) const { return pair < kCachedPairs ? seeds_[pair] : PairSeeds(pair); }
+  // x = ReverseBits(shuffled index) = LK(ReverseBits(index), s0).
+  static uint32_t Shuffle(uint32_t index, const Seeds& s) {
+    return LaineKarrasPermutation(ReverseBits(index), s.s0);
+  }
+  Seeds PairSeeds(uint32_t pair) const {
+    const uint64_t h = Mix64(key_ ^ (static_cast<uint64_t>(pair) * 0xD1B54A32D192ED03ull));
+    return {static_cast<uint32_t>(h), static_cast<uint32_t>(h >> 32),
+            static_cast<uint32_t>(Mix64(h) >> 32)};
+  }
+
   uint64_t key_;
+  Seeds seeds_[kCachedPairs];
 };
 
 }  // namespace codedvo::renderer
