@@ -1,6 +1,7 @@
 // Unidirectional path tracer (Kajiya 1986; Veach thesis 1997): next-event estimation to
 // emissive triangles and punctual lights combined with BSDF sampling by the power heuristic
-// (Veach eq. 9.13, beta = 2), Russian roulette after a few bounces (Arvo & Kirk 1990). Every
+// (Veach eq. 9.13, beta = 2), Russian roulette after a few bounces (Arvo & Kirk 1990) with
+// survival probability min(0.95, sqrt(max component of the path throughput)). Every
 // pixel's samples come from its own scrambled Sobol sequence (renderer/sampler.h), so the image
 // is identical for any thread count. Radiance channels R, G, B are the monochromatic
 // wavelengths 610, 530 and 470 nm of the optics: material and light colours are read as the
