@@ -58,6 +58,11 @@ struct PathTracer::Lights {
   std::vector<float> area;            // Per emissive triangle.
   float punctual_probability = 0.0f;  // Probability of choosing a punctual light.
   bool any = false;                   // Any punctual light or emissive triangle.
+  // Per scene triangle (not only emitters), precomputed once so that a hit costs no cross
+  // product, square root and division: unit front normal (v1 - v0) x (v2 - v0) / |.| and
+  // |(v1 - v0) x (v2 - v0)| (twice the area).
+  std::vector<Vec3f> front_normal;
+  std::vector<float> area2;
 };
 
 void RenderOptions::Check() const {
@@ -113,6 +118,15 @@ PathTracer::PathTracer(const scenes::Scene& scene, const RenderOptions& options)
   lights_ = std::make_unique<Lights>();
   Lights& l = *lights_;
   l.pmf.assign(scene_.triangles.size(), 0.0f);
+  l.front_normal.resize(scene_.triangles.size());
+  l.area2.resize(scene_.triangles.size());
+  for (size_t i = 0; i < scene_.triangles.size(); ++i) {
+    const auto& v = scene_.triangles[i].v;
+    const Vec3f p0 = scene_.positions[v[0]];
+    const Vec3f cross = Cross(scene_.positions[v[1]] - p0, scene_.positions[v[2]] - p0);
+    l.area2[i] = Length(cross);
+    l.front_normal[i] = cross / std::fmax(l.area2[i], 1e-30f);
+  }
   double total = 0.0;
   std::vector<double> weights;
   for (size_t i = 0; i < scene_.triangles.size(); ++i) {
@@ -196,13 +210,10 @@ class Integrator {
       if (bounce == 0) *first_t = hit.t;
       const scenes::Triangle& tri = scene_.triangles[hit.triangle];
       const scenes::Material& m = scene_.materials[tri.material];
-      const Vec3f p0 = scene_.positions[tri.v[0]], p1 = scene_.positions[tri.v[1]],
-                  p2 = scene_.positions[tri.v[2]];
       const float b0 = 1.0f - hit.b1 - hit.b2;
       const Vec3f p = o + d * hit.t;
-      const Vec3f cross = Cross(p1 - p0, p2 - p0);
-      const float area2 = Length(cross);
-      const Vec3f ng_front = cross / std::fmax(area2, 1e-30f);
+      const float area2 = lights_.area2[hit.triangle];
+      const Vec3f ng_front = lights_.front_normal[hit.triangle];
       const Vec2f uv = {b0 * scene_.uvs[tri.v[0]].x + hit.b1 * scene_.uvs[tri.v[1]].x +
                             hit.b2 * scene_.uvs[tri.v[2]].x,
                         b0 * scene_.uvs[tri.v[0]].y + hit.b1 * scene_.uvs[tri.v[1]].y +
@@ -337,7 +348,7 @@ class Integrator {
       dist = Length(to);
       if (dist <= 0.0f) return {};
       wi = to / dist;
-      const Vec3f nl = Normalize(Cross(p1 - p0, p2 - p0));
+      const Vec3f nl = lights_.front_normal[t];  // Normalize(Cross(p1 - p0, p2 - p0)).
       const float cos_l = -Dot(wi, nl);
       if (!m.double_sided && cos_l <= 0.0f) return {};
       if (std::fabs(cos_l) < 1e-6f) return {};
