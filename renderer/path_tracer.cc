@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "renderer/bsdf.h"
+#include "renderer/compact_texture.h"
 #include "renderer/ray_caster.h"
 #include "renderer/sampler.h"
 
@@ -44,9 +45,8 @@ float PowerHeuristic(float a, float b) {
   return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
 }
 
-Vec3f TexRgb(const scenes::Scene& scene, const scenes::TextureRef& ref, Vec2f uv) {
-  const auto t = scene.textures[ref.texture].Sample(ref.Transform(uv));
-  return {t[0], t[1], t[2]};
+Vec3f TexRgb(const std::vector<CompactTexture>& textures, const scenes::TextureRef& ref, Vec2f uv) {
+  return textures[ref.texture].SampleRgb(ref.Transform(uv));
 }
 
 }  // namespace
@@ -63,6 +63,7 @@ struct PathTracer::Lights {
   // |(v1 - v0) x (v2 - v0)| (twice the area).
   std::vector<Vec3f> front_normal;
   std::vector<float> area2;
+  std::vector<CompactTexture> textures;  // Per scene texture.
 };
 
 void RenderOptions::Check() const {
@@ -118,6 +119,8 @@ PathTracer::PathTracer(const scenes::Scene& scene, const RenderOptions& options)
   lights_ = std::make_unique<Lights>();
   Lights& l = *lights_;
   l.pmf.assign(scene_.triangles.size(), 0.0f);
+  for (const scenes::Texture& t : scene_.textures)
+    l.textures.emplace_back(t);
   l.front_normal.resize(scene_.triangles.size());
   l.area2.resize(scene_.triangles.size());
   for (size_t i = 0; i < scene_.triangles.size(); ++i) {
@@ -222,7 +225,7 @@ class Integrator {
       const float cos_l = -Dot(d, ng_front);
       if (scenes::MaxComponent(m.emission) > 0.0f && (m.double_sided || cos_l > 0.0f)) {
         Vec3f le = m.emission;
-        if (m.emission_texture.Valid()) le *= TexRgb(scene_, m.emission_texture, uv);
+        if (m.emission_texture.Valid()) le *= TexRgb(lights_.textures, m.emission_texture, uv);
         float w = 1.0f;
         if (bounce > 0 && prev_pdf > 0.0f) {
           const float light_pdf =
@@ -246,10 +249,11 @@ class Integrator {
       const auto to_local = [&](Vec3f v) { return Vec3f{Dot(v, tx), Dot(v, ty), Dot(v, ns)}; };
       SurfacePoint sp;
       sp.base_color = m.base_color;
-      if (m.base_color_texture.Valid()) sp.base_color *= TexRgb(scene_, m.base_color_texture, uv);
+      if (m.base_color_texture.Valid())
+        sp.base_color *= TexRgb(lights_.textures, m.base_color_texture, uv);
       float metallic = m.metallic, roughness = m.roughness;
       if (m.metallic_roughness_texture.Valid()) {
-        const Vec3f mr = TexRgb(scene_, m.metallic_roughness_texture, uv);
+        const Vec3f mr = TexRgb(lights_.textures, m.metallic_roughness_texture, uv);
         roughness *= mr.y;
         metallic *= mr.z;
       }
@@ -358,7 +362,7 @@ class Integrator {
             b0 * scene_.uvs[tri.v[0]].x + b1 * scene_.uvs[tri.v[1]].x + b2 * scene_.uvs[tri.v[2]].x,
             b0 * scene_.uvs[tri.v[0]].y + b1 * scene_.uvs[tri.v[1]].y +
                 b2 * scene_.uvs[tri.v[2]].y};
-        le *= TexRgb(scene_, m.emission_texture, uv);
+        le *= TexRgb(lights_.textures, m.emission_texture, uv);
       }
       light_pdf = lights_.pmf[t] * dist * dist / (lights_.area[j] * std::fabs(cos_l));
       li = le / light_pdf;

@@ -6,9 +6,7 @@
 #include "core/error.h"
 
 namespace codedvo::scenes {
-namespace {
 
-// Maps texel coordinate i (may be outside [0, n)) into [0, n) by the wrap mode.
 int WrapIndex(int i, int n, Wrap wrap) {
   switch (wrap) {
     case Wrap::kClamp:
@@ -26,6 +24,8 @@ int WrapIndex(int i, int n, Wrap wrap) {
     }
   }
 }
+
+namespace {
 
 bool Finite(Vec3f v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
@@ -76,8 +76,10 @@ std::array<float, 4> Texture::Sample(Vec2f uv) const {
 Vec2f TextureRef::Transform(Vec2f uv) const {
   const float su = uv.x * scale.x;
   const float sv = uv.y * scale.y;
-  const float c = std::cos(rotation);
-  const float s = std::sin(rotation);
+  // No trigonometry per lookup for the usual rotation +0 (cos 0 = 1 and sin 0 = +0 exactly).
+  const bool none = rotation == 0.0f && !std::signbit(rotation);
+  const float c = none ? 1.0f : std::cos(rotation);
+  const float s = none ? 0.0f : std::sin(rotation);
   return {offset.x + c * su + s * sv, offset.y - s * su + c * sv};
 }
 

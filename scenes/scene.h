@@ -16,6 +16,9 @@ namespace codedvo::scenes {
 // How texture coordinates outside [0, 1] map back (glTF sampler wrap modes).
 enum class Wrap { kRepeat, kClamp, kMirror };
 
+// Maps texel coordinate i (may be outside [0, n)) into [0, n) by the wrap mode.
+int WrapIndex(int i, int n, Wrap wrap);
+
 // A decoded texture: RGBA texels, row-major from the image's top row, already linear (sRGB
 // images used as colour are decoded when loaded).
 struct Texture {

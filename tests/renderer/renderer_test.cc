@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "renderer/compact_texture.h"
 #include "renderer/path_tracer.h"
 #include "scenes/builtin_scenes.h"
 #include "tests/renderer/test_scenes.h"
@@ -274,6 +275,39 @@ TEST(PathTracer, NearestLayerUsesInverseDepth) {
   EXPECT_EQ(NearestLayer(2.6, d), 1);  // 0.385 vs 0.5 / 0.25.
   EXPECT_EQ(NearestLayer(2.8, d), 2);
   EXPECT_EQ(NearestLayer(100.0, d), 2);
+}
+
+// The palette-coded copy of an 8-bit texture samples exactly (bit for bit) like the float
+// texture, for every wrap mode and nearest lookup; a texture with more than 256 values per
+// channel is sampled through the float texels.
+TEST(CompactTexture, SamplesBitForBitLikeTexture) {
+  for (int levels : {200, 4000}) {
+    scenes::Texture t;
+    t.width = 40;
+    t.height = 30;
+    uint32_t state = 12345;
+    for (int i = 0; i < t.width * t.height * 4; ++i) {
+      state = state * 1664525u + 1013904223u;
+      t.texels.push_back(static_cast<float>((state >> 8) % levels) / (levels - 1) * 0.9f);
+    }
+    for (scenes::Wrap w : {scenes::Wrap::kRepeat, scenes::Wrap::kClamp, scenes::Wrap::kMirror})
+      for (bool nearest : {false, true}) {
+        t.wrap_s = w;
+        t.wrap_t = scenes::Wrap::kRepeat;
+        t.nearest = nearest;
+        const CompactTexture c(t);
+        for (int k = 0; k < 500; ++k) {
+          const scenes::Vec2f uv = {-2.0f + 0.0123f * k, 3.0f - 0.0071f * k};
+          const auto want = t.Sample(uv);
+          const Vec3f got = c.SampleRgb(uv);
+          for (int ch = 0; ch < 3; ++ch) {
+            const float g = got[ch], e = want[ch];
+            ASSERT_EQ(std::memcmp(&g, &e, sizeof(float)), 0)
+                << "levels " << levels << " uv " << uv.x << " " << uv.y << " channel " << ch;
+          }
+        }
+      }
+  }
 }
 
 }  // namespace
