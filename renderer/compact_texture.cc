@@ -55,41 +55,11 @@ Vec3f CompactTexture::SampleRgb(Vec2f uv) const {
     const auto s = t.Sample(uv);
     return {s[0], s[1], s[2]};
   }
-  // The steps and operation order of scenes::Texture::Sample, with texel value
-  // palette[code] in place of the float texel.
-  if (t.wrap_s == Wrap::kRepeat) uv.x -= std::floor(uv.x);
-  if (t.wrap_t == Wrap::kRepeat) uv.y -= std::floor(uv.y);
-  const float fx = uv.x * t.width - 0.5f;
-  const float fy = uv.y * t.height - 0.5f;
-  const auto index = [](int i, int n, Wrap wrap) {
-    return (i >= 0 && i < n) ? i : scenes::WrapIndex(i, n, wrap);
-  };
-  const auto texel = [&](int x, int y, int c) {
-    return palette_[c * 256 + codes_[(static_cast<size_t>(y) * t.width + x) * 4 + c]];
-  };
-  if (t.nearest) {
-    const int x = index(static_cast<int>(std::floor(fx + 0.5f)), t.width, t.wrap_s);
-    const int y = index(static_cast<int>(std::floor(fy + 0.5f)), t.height, t.wrap_t);
-    return {texel(x, y, 0), texel(x, y, 1), texel(x, y, 2)};
-  }
-  const float x0f = std::floor(fx);
-  const float y0f = std::floor(fy);
-  const float ax = fx - x0f;
-  const float ay = fy - y0f;
-  const int x0 = static_cast<int>(x0f);
-  const int y0 = static_cast<int>(y0f);
-  const int xs[2] = {index(x0, t.width, t.wrap_s), index(x0 + 1, t.width, t.wrap_s)};
-  const int ys[2] = {index(y0, t.height, t.wrap_t), index(y0 + 1, t.height, t.wrap_t)};
-  const float wx[2] = {1.0f - ax, ax};
-  const float wy[2] = {1.0f - ay, ay};
-  float out[3] = {0.0f, 0.0f, 0.0f};
-  for (int j = 0; j < 2; ++j)
-    for (int i = 0; i < 2; ++i) {
-      const float w = wx[i] * wy[j];
-      for (int c = 0; c < 3; ++c)
-        out[c] += w * texel(xs[i], ys[j], c);
-    }
-  return {out[0], out[1], out[2]};
+  const auto rgb = scenes::FilterTexels<3>(
+      uv, t.width, t.height, t.wrap_s, t.wrap_t, t.nearest, [&](int x, int y, int c) {
+        return palette_[c * 256 + codes_[(static_cast<size_t>(y) * t.width + x) * 4 + c]];
+      });
+  return {rgb[0], rgb[1], rgb[2]};
 }
 
 }  // namespace codedvo::renderer

@@ -34,43 +34,10 @@ bool Finite(Vec3f v) {
 }  // namespace
 
 std::array<float, 4> Texture::Sample(Vec2f uv) const {
-  std::array<float, 4> out = {1.0f, 1.0f, 1.0f, 1.0f};
-  if (width <= 0 || height <= 0) return out;
-  // Repeat wraps the coordinate first so that the texel indices need no integer modulo.
-  if (wrap_s == Wrap::kRepeat) uv.x -= std::floor(uv.x);
-  if (wrap_t == Wrap::kRepeat) uv.y -= std::floor(uv.y);
-  const float fx = uv.x * width - 0.5f;
-  const float fy = uv.y * height - 0.5f;
-  const auto index = [](int i, int n, Wrap wrap) {
-    return (i >= 0 && i < n) ? i : WrapIndex(i, n, wrap);
-  };
-  if (nearest) {
-    const int x = index(static_cast<int>(std::floor(fx + 0.5f)), width, wrap_s);
-    const int y = index(static_cast<int>(std::floor(fy + 0.5f)), height, wrap_t);
-    const float* t = &texels[(static_cast<size_t>(y) * width + x) * 4];
-    return {t[0], t[1], t[2], t[3]};
-  }
-  const float x0f = std::floor(fx);
-  const float y0f = std::floor(fy);
-  const float ax = fx - x0f;
-  const float ay = fy - y0f;
-  const int x0 = static_cast<int>(x0f);
-  const int y0 = static_cast<int>(y0f);
-  const int xs[2] = {index(x0, width, wrap_s), index(x0 + 1, width, wrap_s)};
-  const int ys[2] = {index(y0, height, wrap_t), index(y0 + 1, height, wrap_t)};
-  const float wx[2] = {1.0f - ax, ax};
-  const float wy[2] = {1.0f - ay, ay};
-  out = {0.0f, 0.0f, 0.0f, 0.0f};
-  for (int j = 0; j < 2; ++j) {
-    const float* row = &texels[static_cast<size_t>(ys[j]) * width * 4];
-    for (int i = 0; i < 2; ++i) {
-      const float w = wx[i] * wy[j];
-      const float* t = row + static_cast<size_t>(xs[i]) * 4;
-      for (int c = 0; c < 4; ++c)
-        out[c] += w * t[c];
-    }
-  }
-  return out;
+  if (width <= 0 || height <= 0) return {1.0f, 1.0f, 1.0f, 1.0f};
+  return FilterTexels<4>(uv, width, height, wrap_s, wrap_t, nearest, [this](int x, int y, int c) {
+    return texels[(static_cast<size_t>(y) * width + x) * 4 + c];
+  });
 }
 
 Vec2f TextureRef::Transform(Vec2f uv) const {

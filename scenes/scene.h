@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -18,6 +19,49 @@ enum class Wrap { kRepeat, kClamp, kMirror };
 
 // Maps texel coordinate i (may be outside [0, n)) into [0, n) by the wrap mode.
 int WrapIndex(int i, int n, Wrap wrap);
+
+// Filters a width x height texel grid at texture coordinate uv (glTF: texel centres at
+// (i + 0.5) / n, v down the image): bilinear, or the nearest texel, wrapped per axis.
+// texel(x, y, c) returns channel c of texel (x, y). Texture::Sample and the renderer's compact
+// textures both filter through this, so they agree bit for bit whatever the texel storage.
+template <int kChannels, typename TexelFn>
+std::array<float, kChannels> FilterTexels(Vec2f uv, int width, int height, Wrap wrap_s, Wrap wrap_t,
+                                          bool nearest, const TexelFn& texel) {
+  // Repeat wraps the coordinate first so that the texel indices need no integer modulo.
+  if (wrap_s == Wrap::kRepeat) uv.x -= std::floor(uv.x);
+  if (wrap_t == Wrap::kRepeat) uv.y -= std::floor(uv.y);
+  const float fx = uv.x * width - 0.5f;
+  const float fy = uv.y * height - 0.5f;
+  const auto index = [](int i, int n, Wrap wrap) {
+    return (i >= 0 && i < n) ? i : WrapIndex(i, n, wrap);
+  };
+  std::array<float, kChannels> out{};
+  if (nearest) {
+    const int x = index(static_cast<int>(std::floor(fx + 0.5f)), width, wrap_s);
+    const int y = index(static_cast<int>(std::floor(fy + 0.5f)), height, wrap_t);
+    for (int c = 0; c < kChannels; ++c)
+      out[c] = texel(x, y, c);
+    return out;
+  }
+  const float x0f = std::floor(fx);
+  const float y0f = std::floor(fy);
+  const float ax = fx - x0f;
+  const float ay = fy - y0f;
+  const int x0 = static_cast<int>(x0f);
+  const int y0 = static_cast<int>(y0f);
+  const int xs[2] = {index(x0, width, wrap_s), index(x0 + 1, width, wrap_s)};
+  const int ys[2] = {index(y0, height, wrap_t), index(y0 + 1, height, wrap_t)};
+  const float wx[2] = {1.0f - ax, ax};
+  const float wy[2] = {1.0f - ay, ay};
+  for (int j = 0; j < 2; ++j) {
+    for (int i = 0; i < 2; ++i) {
+      const float w = wx[i] * wy[j];
+      for (int c = 0; c < kChannels; ++c)
+        out[c] += w * texel(xs[i], ys[j], c);
+    }
+  }
+  return out;
+}
 
 // A decoded texture: RGBA texels, row-major from the image's top row, already linear (sRGB
 // images used as colour are decoded when loaded).
