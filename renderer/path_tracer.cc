@@ -393,7 +393,11 @@ class Integrator {
  public:
   // Renders one pixel into the frame buffers.
   void Pixel(int x, int y, RenderedFrame* out, std::vector<float>* layer_acc,
-             uint64_t* rays) const {
+             uint64_t* rays_out) const {
+    // Counted on this stack frame: the threads' totals share a cache line, and incrementing them
+    // per ray made each increment a cache miss (a third of the shading time).
+    uint64_t pixel_rays = 0;
+    uint64_t* rays = &pixel_rays;
     const int width = camera_.RenderWidth();
     const size_t pixel = static_cast<size_t>(y) * width + x;
     const PixelSampler sampler(opt_.seed, static_cast<uint64_t>(frame_), pixel);
@@ -429,6 +433,7 @@ class Integrator {
       for (int c = 1; c < 4; ++c)
         dst[c] = acc[0] > 0.0f ? acc[c] / acc[0] : 0.0f;
     }
+    *rays_out += pixel_rays;
   }
 };
 
