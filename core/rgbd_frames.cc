@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/json_fields.h"
+#include "core/tum_index.h"
 
 namespace codedvo {
 namespace {
@@ -50,48 +51,24 @@ std::map<std::string, fs::path> FilesByStem(const fs::path& dir,
   return by_stem;
 }
 
-bool UnderDepth(const std::string& path) {
-  return path.rfind("depth/", 0) == 0 || path.rfind("depth\\", 0) == 0 ||
-         path.find("/depth/") != std::string::npos;
-}
-
 fs::path LayersFor(const fs::path& root, const std::string& stem) {
   const fs::path layers = root / "layers" / (stem + ".exr");
   return fs::exists(layers) ? layers : fs::path();
 }
 
 RgbdDataset ListTum(const fs::path& root, const fs::path& associations) {
-  std::ifstream in(associations);
-  if (!in) ThrowFileError(associations, "cannot read");
   RgbdDataset dataset;
   dataset.root = root;
   dataset.layout = "tum";
   dataset.depth_scale = 5000.0;
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    const size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    std::istringstream fields(line);
-    std::string t1, p1, t2, p2;
-    if (!(fields >> t1 >> p1 >> t2 >> p2)) {
-      ThrowFileError(associations,
-                     "line " + std::to_string(number) + ": expected 'time path time path'");
-    }
-    const bool depth_first = UnderDepth(p1);
-    if (depth_first == UnderDepth(p2)) {
-      ThrowFileError(associations, "line " + std::to_string(number) +
-                                       ": cannot tell which path is the depth map (exactly one "
-                                       "must lie under depth/)");
-    }
+  for (const TumAssociationLine& line : ReadTumAssociations(associations)) {
     RgbdFrameFiles frame;
-    frame.rgb = root / (depth_first ? p2 : p1);
-    frame.depth = root / (depth_first ? p1 : p2);
+    frame.rgb = root / line.rgb;
+    frame.depth = root / line.depth;
     for (const fs::path& p : {frame.rgb, frame.depth}) {
       if (!fs::exists(p)) {
         ThrowFileError(associations,
-                       "line " + std::to_string(number) + ": " + p.string() + " does not exist");
+                       "line " + std::to_string(line.line) + ": " + p.string() + " does not exist");
       }
     }
     frame.stem = frame.rgb.stem().string();

@@ -8,49 +8,12 @@
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/json_fields.h"
+#include "core/tum_index.h"
 #include "evaluator/association.h"
 
 namespace codedvo {
 namespace fs = std::filesystem;
 namespace {
-
-[[noreturn]] void ThrowLine(const fs::path& path, int line, const std::string& what) {
-  throw Error(path.string() + ":" + std::to_string(line) + ": " + what);
-}
-
-// Whitespace-separated fields of the non-comment lines, with their line numbers.
-std::vector<std::pair<int, std::vector<std::string>>> IndexLines(const fs::path& path) {
-  if (!fs::is_regular_file(path)) ThrowFileError(path, "index file not found");
-  std::istringstream stream(ReadTextFile(path));
-  std::vector<std::pair<int, std::vector<std::string>>> lines;
-  std::string line;
-  int number = 0;
-  while (std::getline(stream, line)) {
-    ++number;
-    const size_t hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    std::istringstream fields(line);
-    std::vector<std::string> tokens;
-    for (std::string token; fields >> token;)
-      tokens.push_back(token);
-    if (!tokens.empty()) lines.emplace_back(number, tokens);
-  }
-  return lines;
-}
-
-double ParseTime(const std::string& token, const fs::path& path, int line) {
-  try {
-    size_t used = 0;
-    const double value = std::stod(token, &used);
-    if (used == token.size() && std::isfinite(value)) return value;
-  } catch (const std::exception&) {
-  }
-  ThrowLine(path, line, "timestamp '" + token + "' is not a number");
-}
-
-bool LooksLikeDepthPath(const std::string& p) {
-  return p.rfind("depth", 0) == 0 || p.find("/depth") != std::string::npos;
-}
 
 fs::path MustExist(const fs::path& root, const std::string& relative, const fs::path& index) {
   const fs::path path = root / relative;
@@ -96,11 +59,8 @@ DatasetKind Detect(const fs::path& root) {
   // Our sequence folders carry a TUM associations.txt too; camera.json identifies them.
   if (fs::is_regular_file(root / "camera.json")) return DatasetKind::kSequence;
   if (fs::is_regular_file(root / "associations.txt")) {
-    const auto lines = IndexLines(root / "associations.txt");
-    if (!lines.empty() && lines[0].second.size() == 4 && LooksLikeDepthPath(lines[0].second[1])) {
-      return DatasetKind::kIclNuim;
-    }
-    return DatasetKind::kTum;
+    const bool depth_first = ReadTumAssociations(root / "associations.txt").front().depth_first;
+    return depth_first ? DatasetKind::kIclNuim : DatasetKind::kTum;
   }
   if (fs::is_regular_file(root / "depth.txt") && fs::is_regular_file(root / "rgb.txt")) {
     return DatasetKind::kTum;
@@ -148,39 +108,6 @@ std::string DatasetKindName(DatasetKind kind) {
       return "codedvo";
   }
   return "auto";
-}
-
-std::vector<std::pair<double, std::string>> ReadTumIndex(const fs::path& path) {
-  std::vector<std::pair<double, std::string>> entries;
-  for (const auto& [line, fields] : IndexLines(path)) {
-    if (fields.size() != 2) {
-      ThrowLine(path, line,
-                "expected 2 fields 'timestamp path', found " + std::to_string(fields.size()));
-    }
-    entries.emplace_back(ParseTime(fields[0], path, line), fields[1]);
-  }
-  if (entries.empty()) ThrowFileError(path, "index lists no files");
-  return entries;
-}
-
-std::vector<TumAssociationLine> ReadTumAssociations(const fs::path& path) {
-  std::vector<TumAssociationLine> out;
-  for (const auto& [line, f] : IndexLines(path)) {
-    if (f.size() != 4) {
-      ThrowLine(path, line,
-                "expected 4 fields 't1 path1 t2 path2', found " + std::to_string(f.size()));
-    }
-    const double t1 = ParseTime(f[0], path, line), t2 = ParseTime(f[2], path, line);
-    const bool first_depth = LooksLikeDepthPath(f[1]), second_depth = LooksLikeDepthPath(f[3]);
-    if (first_depth == second_depth) {
-      ThrowLine(path, line,
-                "cannot tell the depth column: exactly one path must start with depth/");
-    }
-    out.push_back(first_depth ? TumAssociationLine{t2, f[3], t1, f[1]}
-                              : TumAssociationLine{t1, f[1], t2, f[3]});
-  }
-  if (out.empty()) ThrowFileError(path, "lists no frames");
-  return out;
 }
 
 EvalDataset OpenEvalDataset(const fs::path& root, DatasetKind kind) {

@@ -20,6 +20,7 @@
 
 #include "core/rgbd_frames.h"
 #include "core/trajectory.h"
+#include "core/tum_index.h"
 
 namespace codedvo {
 
@@ -56,21 +57,6 @@ struct EvalDataset {
 // kIclNuim on an rgb-first folder still applies the ICL-NUIM fixes. Throws naming the folder or
 // index file:line for a missing folder, a malformed index, or a listed file that is missing.
 EvalDataset OpenEvalDataset(const std::filesystem::path& root, DatasetKind kind);
-
-// A TUM index file (rgb.txt, depth.txt): "timestamp path" lines, '#' comments. Throws file:line.
-std::vector<std::pair<double, std::string>> ReadTumIndex(const std::filesystem::path& path);
-
-struct TumAssociationLine {
-  double rgb_timestamp_s = 0.0;
-  std::string rgb;
-  double depth_timestamp_s = 0.0;
-  std::string depth;
-};
-
-// associations.txt: "t1 path1 t2 path2" lines. The depth column is recognised by its path
-// ("depth/..."): rgb-first (TUM associate.py rgb.txt depth.txt) and depth-first (ICL-NUIM) both
-// work. Throws file:line for a wrong field count, a non-number or paths that name neither order.
-std::vector<TumAssociationLine> ReadTumAssociations(const std::filesystem::path& path);
 
 // The ground truth read the ICL-NUIM way: T' = S T S, S = diag(1, -1, 1), on every pose, which is
 // t' = S t and R' = S R S. An involution: applying it twice gives the input back.
