@@ -7,6 +7,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "scenes/vec.h"
 
@@ -14,6 +16,43 @@ namespace codedvo::renderer {
 
 using scenes::Vec3f;
 constexpr float kPi = 3.14159265358979f;
+
+// max(a, b) and min(a, b) as single instructions (std::fmax and std::fmin are libm calls here).
+// Equal to std::fmax / std::fmin whenever b is not NaN; with a NaN a they return b, as those do.
+inline float MaxF(float a, float b) {
+  return a > b ? a : b;
+}
+inline float MinF(float a, float b) {
+  return a < b ? a : b;
+}
+
+// sin and cos of 2 pi u for u in [0, 1], without libm: the angle is reduced to a quadrant
+// q pi/2 plus a in [-pi/4, pi/4], where Taylor polynomials of degree 9 (sin) and 8 (cos) are
+// within 2e-9 and 2.5e-8 of sin a and cos a, so float rounding dominates (1e-7 against libm).
+// Sampling only needs phi uniform, and glibc's sincosf took ~5% of a bounce.
+inline void SinCos2Pi(float u, float* sin_out, float* cos_out) {
+  const float quarters = u * 4.0f;  // Exact, as is quarters - qf below.
+  const float qf = std::floor(quarters + 0.5f);
+  const float a = (quarters - qf) * (0.5f * kPi);
+  const float a2 = a * a;
+  const float sa =
+      a *
+      (1.0f + a2 * (-1.0f / 6 + a2 * (1.0f / 120 + a2 * (-1.0f / 5040 + a2 * (1.0f / 362880)))));
+  const float ca =
+      1.0f + a2 * (-0.5f + a2 * (1.0f / 24 + a2 * (-1.0f / 720 + a2 * (1.0f / 40320))));
+  // Quadrant q: (sin, cos) = (sa, ca), (ca, -sa), (-sa, -ca), (-ca, sa), chosen by bit masks
+  // because q is random per sample and a branch on it mispredicts.
+  const uint32_t q = static_cast<uint32_t>(static_cast<int>(qf));
+  const uint32_t swap = 0u - (q & 1u);
+  const uint32_t sin_sign = (q & 2u) << 30, cos_sign = ((q + 1u) & 2u) << 30;
+  uint32_t sb, cb;
+  std::memcpy(&sb, &sa, 4);
+  std::memcpy(&cb, &ca, 4);
+  const uint32_t sin_bits = ((sb & ~swap) | (cb & swap)) ^ sin_sign;
+  const uint32_t cos_bits = ((cb & ~swap) | (sb & swap)) ^ cos_sign;
+  std::memcpy(sin_out, &sin_bits, 4);
+  std::memcpy(cos_out, &cos_bits, 4);
+}
 
 struct SurfacePoint {
   Vec3f base_color;           // Linear base colour (factor x texture).
@@ -37,7 +76,7 @@ inline float SmithG1(float cos_v, float alpha) {
 }
 
 inline Vec3f Schlick(Vec3f f0, float cos_d) {
-  const float c = 1.0f - std::fmax(cos_d, 0.0f);
+  const float c = 1.0f - MaxF(cos_d, 0.0f);
   const float c2 = c * c;
   const float m = c2 * c2 * c;
   return f0 + (Vec3f{1, 1, 1} - f0) * m;
@@ -72,13 +111,15 @@ inline Vec3f SampleGgxVisibleNormal(Vec3f wo, float alpha, float u1, float u2) {
   const float len2 = vh.x * vh.x + vh.y * vh.y;
   const Vec3f t1 = len2 > 0.0f ? Vec3f{-vh.y, vh.x, 0.0f} / std::sqrt(len2) : Vec3f{1, 0, 0};
   const Vec3f t2 = scenes::Cross(vh, t1);
-  const float r = std::sqrt(u1), phi = 2.0f * kPi * u2;
-  const float p1 = r * std::cos(phi);
-  float p2 = r * std::sin(phi);
+  const float r = std::sqrt(u1);
+  float sin_phi, cos_phi;
+  SinCos2Pi(u2, &sin_phi, &cos_phi);
+  const float p1 = r * cos_phi;
+  float p2 = r * sin_phi;
   const float s = 0.5f * (1.0f + vh.z);
-  p2 = (1.0f - s) * std::sqrt(std::fmax(0.0f, 1.0f - p1 * p1)) + s * p2;
-  const Vec3f nh = t1 * p1 + t2 * p2 + vh * std::sqrt(std::fmax(0.0f, 1.0f - p1 * p1 - p2 * p2));
-  return scenes::Normalize({alpha * nh.x, alpha * nh.y, std::fmax(1e-6f, nh.z)});
+  p2 = (1.0f - s) * std::sqrt(MaxF(1.0f - p1 * p1, 0.0f)) + s * p2;
+  const Vec3f nh = t1 * p1 + t2 * p2 + vh * std::sqrt(MaxF(1.0f - p1 * p1 - p2 * p2, 0.0f));
+  return scenes::Normalize({alpha * nh.x, alpha * nh.y, MaxF(nh.z, 1e-6f)});
 }
 
 // Samples wi; returns false if the sample is below the surface. *f and *pdf as EvalBsdf.
@@ -89,8 +130,10 @@ inline bool SampleBsdf(const SurfacePoint& s, Vec3f wo, float u1, float u2, floa
     const Vec3f h = SampleGgxVisibleNormal(wo, s.alpha, u1, u2);
     *wi = h * (2.0f * scenes::Dot(wo, h)) - wo;
   } else {
-    const float r = std::sqrt(u1), phi = 2.0f * kPi * u2;
-    *wi = {r * std::cos(phi), r * std::sin(phi), std::sqrt(std::fmax(0.0f, 1.0f - u1))};
+    const float r = std::sqrt(u1);
+    float sin_phi, cos_phi;
+    SinCos2Pi(u2, &sin_phi, &cos_phi);
+    *wi = {r * cos_phi, r * sin_phi, std::sqrt(MaxF(1.0f - u1, 0.0f))};
   }
   if (wi->z <= 0.0f) return false;
   *f = EvalBsdf(s, wo, *wi, pdf);

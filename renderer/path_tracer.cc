@@ -196,21 +196,22 @@ class Integrator {
     return hit.hit ? hit.t * cam_z : 0.0f;
   }
 
-  // Radiance along one camera ray; *first_t is the first hit distance (0 on a miss).
-  Vec3f Trace(Vec3f o, Vec3f d, const PixelSampler& sampler, uint32_t index, float* first_t,
-              uint64_t* rays) const {
+  // Radiance along one camera ray o + t d, whose first hit camera_hit is already traced.
+  Vec3f Trace(Vec3f o, Vec3f d, const RayHit& camera_hit, const PixelSampler& sampler,
+              uint32_t index, uint64_t* rays) const {
     Vec3f radiance, beta = {1, 1, 1};
     float prev_pdf = 0.0f;
-    *first_t = 0.0f;
     const Vec3f env = {opt_.environment[0], opt_.environment[1], opt_.environment[2]};
     for (int bounce = 0;; ++bounce) {
-      ++*rays;
-      const RayHit hit = t_.caster().Intersect(o, d, 0.0f, kInf);
+      RayHit hit = camera_hit;
+      if (bounce > 0) {
+        ++*rays;
+        hit = t_.caster().Intersect(o, d, 0.0f, kInf);
+      }
       if (!hit.hit) {
         radiance += beta * env;
         break;
       }
-      if (bounce == 0) *first_t = hit.t;
       const scenes::Triangle& tri = scene_.triangles[hit.triangle];
       const scenes::Material& m = scene_.materials[tri.material];
       const float b0 = 1.0f - hit.b1 - hit.b2;
@@ -264,7 +265,7 @@ class Integrator {
       const Vec3f wo = to_local(wo_world);
       const float eps =
           1e-4f *
-          std::fmax(1.0f, scenes::MaxComponent({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}));
+          MaxF(scenes::MaxComponent({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}), 1.0f);
       const Vec3f x = p + ng * eps;
       const uint32_t pair = 1 + bounce * kPairsPerBounce;
       // Only the dimensions this bounce uses are drawn (a sample's value depends on its pair
@@ -292,7 +293,7 @@ class Integrator {
         // Survival probability sqrt(max beta), as Cycles does: paths of low throughput live
         // longer than with q = max beta, which costs a few more rays but lowers the variance of
         // scenes lit by interreflection (the Godot room: RMSE -13% for +10% time at 64 spp).
-        const float q = std::fmin(0.95f, std::sqrt(scenes::MaxComponent(beta)));
+        const float q = MinF(std::sqrt(scenes::MaxComponent(beta)), 0.95f);
         if (!(sampler.GetU(index, pair + 3) < q)) break;
         beta *= 1.0f / q;
       }
@@ -405,22 +406,33 @@ class Integrator {
     const int layers = static_cast<int>(opt_.layer_depths_m.size());
     std::fill(layer_acc->begin(), layer_acc->end(), 0.0f);
     Vec3f sum;
-    for (int s = 0; s < opt_.spp; ++s) {
-      float jx, jy;
-      sampler.Get2D(static_cast<uint32_t>(s), 0, &jx, &jy);
-      float cam_z, first_t;
-      const Vec3f d = Direction(x + jx - 0.5, y + jy - 0.5, &cam_z);
-      Vec3f l = Trace(origin_, d, sampler, static_cast<uint32_t>(s), &first_t, rays);
-      if (!std::isfinite(l.x) || !std::isfinite(l.y) || !std::isfinite(l.z)) l = {};
-      sum += l;
-      if (layers) {
-        const int k =
-            first_t > 0.0f ? NearestLayer(first_t * cam_z, opt_.layer_depths_m) : layers - 1;
-        float* acc = &(*layer_acc)[k * 4];
-        acc[0] += 1.0f;
-        acc[1] += l.x;
-        acc[2] += l.y;
-        acc[3] += l.z;
+    // The camera rays of a pixel are nearly parallel: traced together as coherent packets.
+    constexpr int kChunk = 64;
+    Vec3f dirs[kChunk];
+    float cam_z[kChunk];
+    RayHit hits[kChunk];
+    for (int s0 = 0; s0 < opt_.spp; s0 += kChunk) {
+      const int n = std::min(kChunk, opt_.spp - s0);
+      for (int i = 0; i < n; ++i) {
+        float jx, jy;
+        sampler.Get2D(static_cast<uint32_t>(s0 + i), 0, &jx, &jy);
+        dirs[i] = Direction(x + jx - 0.5, y + jy - 0.5, &cam_z[i]);
+      }
+      t_.caster().IntersectCoherent(origin_, dirs, n, hits);
+      *rays += n;
+      for (int i = 0; i < n; ++i) {
+        Vec3f l = Trace(origin_, dirs[i], hits[i], sampler, static_cast<uint32_t>(s0 + i), rays);
+        if (!std::isfinite(l.x) || !std::isfinite(l.y) || !std::isfinite(l.z)) l = {};
+        sum += l;
+        if (layers) {
+          const int k =
+              hits[i].hit ? NearestLayer(hits[i].t * cam_z[i], opt_.layer_depths_m) : layers - 1;
+          float* acc = &(*layer_acc)[k * 4];
+          acc[0] += 1.0f;
+          acc[1] += l.x;
+          acc[2] += l.y;
+          acc[3] += l.z;
+        }
       }
     }
     const float inv = 1.0f / opt_.spp;

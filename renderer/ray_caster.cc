@@ -3,6 +3,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <limits>
 #include <string>
 
@@ -90,6 +91,39 @@ RayHit RayCaster::Intersect(scenes::Vec3f o, scenes::Vec3f d, float t_min, float
   hit.b1 = rh.hit.u;
   hit.b2 = rh.hit.v;
   return hit;
+}
+
+void RayCaster::IntersectCoherent(scenes::Vec3f o, const scenes::Vec3f* dirs, int n,
+                                  RayHit* hits) const {
+  constexpr int kBatch = 64;
+  RTCRayHit batch[kBatch];
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  for (int start = 0; start < n; start += kBatch) {
+    const int count = std::min(kBatch, n - start);
+    for (int i = 0; i < count; ++i) {
+      RTCRayHit& rh = batch[i];
+      const scenes::Vec3f d = dirs[start + i];
+      rh.ray = {
+          o.x,         o.y, o.z, 0.0f, d.x, d.y, d.z, 0.0f, std::numeric_limits<float>::infinity(),
+          0xFFFFFFFFu, 0u,  0u};
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect1M(impl_->scene, &context, batch, static_cast<unsigned>(count), sizeof(RTCRayHit));
+    for (int i = 0; i < count; ++i) {
+      const RTCRayHit& rh = batch[i];
+      RayHit& hit = hits[start + i];
+      hit = RayHit{};
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      hit.hit = true;
+      hit.t = rh.ray.tfar;
+      hit.triangle = rh.hit.primID;
+      hit.b1 = rh.hit.u;
+      hit.b2 = rh.hit.v;
+    }
+  }
 }
 
 bool RayCaster::Occluded(scenes::Vec3f o, scenes::Vec3f d, float t_min, float t_max) const {

@@ -28,6 +28,11 @@ class RayCaster {
 
   // Closest hit along origin + t dir, t in (t_min, t_max). dir must be unit length.
   RayHit Intersect(scenes::Vec3f origin, scenes::Vec3f dir, float t_min, float t_max) const;
+  // Closest hits of n rays from one origin (a pixel's camera rays), hits[i] for dirs[i], t in
+  // (0, inf). Embree traces them as coherent packets, which is faster than n Intersect calls
+  // when the directions are close.
+  void IntersectCoherent(scenes::Vec3f origin, const scenes::Vec3f* dirs, int n,
+                         RayHit* hits) const;
   // True if any triangle lies along origin + t dir, t in (t_min, t_max).
   bool Occluded(scenes::Vec3f origin, scenes::Vec3f dir, float t_min, float t_max) const;
 
