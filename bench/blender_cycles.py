@@ -50,7 +50,12 @@ scene.cycles.device = "CPU"
 scene.cycles.samples = spp
 scene.cycles.use_adaptive_sampling = False
 scene.cycles.use_denoising = False
+# Paths as long as ours (renderer max_bounces 8) whatever the lobe: Cycles' defaults cap diffuse
+# and glossy bounces at 4.
 scene.cycles.max_bounces = 8
+scene.cycles.diffuse_bounces = 8
+scene.cycles.glossy_bounces = 8
+scene.cycles.transmission_bounces = 8
 scene.render.threads_mode = "FIXED"
 scene.render.threads = threads
 scene.render.resolution_x = width

@@ -64,15 +64,10 @@ struct SurfacePoint {
   float SpecularProbability() const { return diffuse_only ? 0.0f : 0.1f + 0.9f * metallic; }
 };
 
-inline float GgxD(float cos_h, float alpha) {
-  const float a2 = alpha * alpha;
-  const float d = cos_h * cos_h * (a2 - 1.0f) + 1.0f;
-  return a2 / (kPi * d * d);
-}
-
-inline float SmithG1(float cos_v, float alpha) {
-  const float a2 = alpha * alpha;
-  return 2.0f * cos_v / (cos_v + std::sqrt(a2 + (1.0f - a2) * cos_v * cos_v));
+// Smith G1(v) / cos_v for GGX, Lambda(v) below (Walter et al. 2007, eq. 34 over cos_v), with
+// a2 = alpha^2.
+inline float SmithG1OverCos(float cos_v, float a2) {
+  return 2.0f / (cos_v + std::sqrt(a2 + (1.0f - a2) * cos_v * cos_v));
 }
 
 inline Vec3f Schlick(Vec3f f0, float cos_d) {
@@ -80,29 +75,6 @@ inline Vec3f Schlick(Vec3f f0, float cos_d) {
   const float c2 = c * c;
   const float m = c2 * c2 * c;
   return f0 + (Vec3f{1, 1, 1} - f0) * m;
-}
-
-// BSDF value f(wo, wi) (without the cosine) and the sampling pdf of wi (solid angle).
-inline Vec3f EvalBsdf(const SurfacePoint& s, Vec3f wo, Vec3f wi, float* pdf) {
-  *pdf = 0.0f;
-  if (wo.z <= 0.0f || wi.z <= 0.0f) return {};
-  const float p_spec = s.SpecularProbability();
-  const float pdf_diffuse = wi.z / kPi;
-  if (s.diffuse_only) {
-    *pdf = pdf_diffuse;
-    return s.base_color / kPi;
-  }
-  const Vec3f h = scenes::Normalize(wo + wi);
-  const float cos_d = scenes::Dot(wo, h);
-  const Vec3f f0 = Vec3f{0.04f, 0.04f, 0.04f} * (1.0f - s.metallic) + s.base_color * s.metallic;
-  const Vec3f F = Schlick(f0, cos_d);
-  const float D = GgxD(h.z, s.alpha);
-  const float g1o = SmithG1(wo.z, s.alpha);
-  const float G = g1o * SmithG1(wi.z, s.alpha);
-  const Vec3f spec = F * (D * G / (4.0f * wo.z * wi.z));
-  const Vec3f diffuse = (Vec3f{1, 1, 1} - F) * s.base_color * ((1.0f - s.metallic) / kPi);
-  *pdf = p_spec * g1o * D / (4.0f * wo.z) + (1.0f - p_spec) * pdf_diffuse;
-  return spec + diffuse;
 }
 
 // Samples a GGX visible normal for view wo (Heitz 2018, listing 1).
@@ -122,22 +94,62 @@ inline Vec3f SampleGgxVisibleNormal(Vec3f wo, float alpha, float u1, float u2) {
   return scenes::Normalize({alpha * nh.x, alpha * nh.y, MaxF(nh.z, 1e-6f)});
 }
 
-// Samples wi; returns false if the sample is below the surface. *f and *pdf as EvalBsdf.
-inline bool SampleBsdf(const SurfacePoint& s, Vec3f wo, float u1, float u2, float u_lobe, Vec3f* wi,
-                       Vec3f* f, float* pdf) {
-  if (wo.z <= 0.0f) return false;
-  if (u_lobe < s.SpecularProbability()) {
-    const Vec3f h = SampleGgxVisibleNormal(wo, s.alpha, u1, u2);
-    *wi = h * (2.0f * scenes::Dot(wo, h)) - wo;
-  } else {
-    const float r = std::sqrt(u1);
-    float sin_phi, cos_phi;
-    SinCos2Pi(u2, &sin_phi, &cos_phi);
-    *wi = {r * cos_phi, r * sin_phi, std::sqrt(MaxF(1.0f - u1, 0.0f))};
+// The BSDF of one surface point seen from wo (local frame, wo.z > 0 for a valid one), with
+// everything that depends on wo alone computed once: each path vertex evaluates it twice (light
+// sample and BSDF sample). With Lambda(v) = G1(v) / cos_v the specular lobe is
+// f = F D Lambda(wo) Lambda(wi) / 4 and its pdf p_spec D Lambda(wo) / 4.
+class Bsdf {
+ public:
+  Bsdf(const SurfacePoint& s, Vec3f wo)
+      : s_(s),
+        wo_(wo),
+        valid_(wo.z > 0.0f),
+        p_spec_(s.SpecularProbability()),
+        a2_(s.alpha * s.alpha),
+        lambda_o_(valid_ ? SmithG1OverCos(wo.z, a2_) : 0.0f),
+        f0_(Vec3f{0.04f, 0.04f, 0.04f} * (1.0f - s.metallic) + s.base_color * s.metallic),
+        diffuse_(s.base_color * ((1.0f - s.metallic) / kPi)) {}
+
+  // f(wo, wi) (without the cosine) and the sampling pdf of wi (solid angle).
+  Vec3f Eval(Vec3f wi, float* pdf) const {
+    *pdf = 0.0f;
+    if (!valid_ || wi.z <= 0.0f) return {};
+    const float pdf_diffuse = wi.z * (1.0f / kPi);
+    if (s_.diffuse_only) {
+      *pdf = pdf_diffuse;
+      return s_.base_color * (1.0f / kPi);
+    }
+    const Vec3f h = scenes::Normalize(wo_ + wi);
+    const Vec3f F = Schlick(f0_, scenes::Dot(wo_, h));
+    const float d = h.z * h.z * (a2_ - 1.0f) + 1.0f;
+    const float quarter_d_lambda_o = a2_ * lambda_o_ / (4.0f * kPi * d * d);  // D Lambda_o / 4.
+    *pdf = p_spec_ * quarter_d_lambda_o + (1.0f - p_spec_) * pdf_diffuse;
+    return F * (quarter_d_lambda_o * SmithG1OverCos(wi.z, a2_)) + (Vec3f{1, 1, 1} - F) * diffuse_;
   }
-  if (wi->z <= 0.0f) return false;
-  *f = EvalBsdf(s, wo, *wi, pdf);
-  return *pdf > 0.0f;
-}
+
+  // Samples wi; returns false if the sample is below the surface. *f and *pdf as Eval.
+  bool Sample(float u1, float u2, float u_lobe, Vec3f* wi, Vec3f* f, float* pdf) const {
+    if (!valid_) return false;
+    if (u_lobe < p_spec_) {
+      const Vec3f h = SampleGgxVisibleNormal(wo_, s_.alpha, u1, u2);
+      *wi = h * (2.0f * scenes::Dot(wo_, h)) - wo_;
+    } else {
+      const float r = std::sqrt(u1);
+      float sin_phi, cos_phi;
+      SinCos2Pi(u2, &sin_phi, &cos_phi);
+      *wi = {r * cos_phi, r * sin_phi, std::sqrt(MaxF(1.0f - u1, 0.0f))};
+    }
+    if (wi->z <= 0.0f) return false;
+    *f = Eval(*wi, pdf);
+    return *pdf > 0.0f;
+  }
+
+ private:
+  SurfacePoint s_;
+  Vec3f wo_;
+  bool valid_;
+  float p_spec_, a2_, lambda_o_;
+  Vec3f f0_, diffuse_;
+};
 
 }  // namespace codedvo::renderer

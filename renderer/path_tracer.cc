@@ -5,6 +5,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
+
 #include "core/error.h"
 #include "core/parallel.h"
 #include "renderer/bsdf.h"
@@ -39,6 +43,25 @@ void Basis(Vec3f n, Vec3f* t, Vec3f* b) {
   *t = {1.0f + sign * n.x * n.x * a, sign * bb, -sign * n.x};
   *b = {bb, sign + n.y * n.y * a, -n.y};
 }
+
+// Sets flush-to-zero and denormals-are-zero for the current thread and restores the previous
+// mode on destruction. Embree asks every rendering thread to set both (its traversal slows down
+// badly on denormal inputs); paths whose throughput would be denormal contribute nothing anyway.
+class FlushDenormals {
+ public:
+#if defined(__SSE__)
+  FlushDenormals() : saved_(_mm_getcsr()) {
+    _mm_setcsr(saved_ | kFlushToZero | kDenormalsAreZero);
+  }
+  ~FlushDenormals() {
+    _mm_setcsr(saved_);
+  }
+
+ private:
+  static constexpr unsigned kFlushToZero = 0x8000, kDenormalsAreZero = 0x0040;
+  unsigned saved_;
+#endif
+};
 
 float PowerHeuristic(float a, float b) {
   const float a2 = a * a, b2 = b * b;
@@ -262,7 +285,7 @@ class Integrator {
       const float r = std::clamp(roughness, 0.03f, 1.0f);
       sp.alpha = r * r;
       sp.diffuse_only = opt_.diffuse_only;
-      const Vec3f wo = to_local(wo_world);
+      const Bsdf bsdf(sp, to_local(wo_world));
       const float eps =
           1e-4f *
           MaxF(scenes::MaxComponent({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}), 1.0f);
@@ -277,14 +300,14 @@ class Integrator {
         float u_light, v_light, u_select;
         sampler.Get2D(index, pair, &u_light, &v_light);
         sampler.Get2D(index, pair + 2, &u_select, &u_lobe);
-        radiance += beta * SampleLight(sp, x, ng, wo, to_local, u_select, u_light, v_light, rays);
+        radiance += beta * SampleLight(bsdf, x, ng, to_local, u_select, u_light, v_light, rays);
       } else {
         u_lobe = sampler.GetV(index, pair + 2);
       }
 
       Vec3f wi_local, f;
       float pdf;
-      if (!SampleBsdf(sp, wo, u_bsdf, v_bsdf, u_lobe, &wi_local, &f, &pdf)) break;
+      if (!bsdf.Sample(u_bsdf, v_bsdf, u_lobe, &wi_local, &f, &pdf)) break;
       const Vec3f wi = tx * wi_local.x + ty * wi_local.y + ns * wi_local.z;
       if (Dot(wi, ng) <= 0.0f) break;
       beta *= f * (wi_local.z / pdf);
@@ -306,8 +329,8 @@ class Integrator {
  private:
   // One next-event estimate: a light chosen by power, MIS-weighted against BSDF sampling.
   template <typename ToLocal>
-  Vec3f SampleLight(const SurfacePoint& sp, Vec3f x, Vec3f ng, Vec3f wo, const ToLocal& to_local,
-                    float u_select, float u, float v, uint64_t* rays) const {
+  Vec3f SampleLight(const Bsdf& bsdf, Vec3f x, Vec3f ng, const ToLocal& to_local, float u_select,
+                    float u, float v, uint64_t* rays) const {
     Vec3f wi, li;
     float dist, light_pdf = 0.0f;  // light_pdf = 0 marks a delta light (no MIS).
     if (u_select < lights_.punctual_probability) {
@@ -374,7 +397,7 @@ class Integrator {
     if (Dot(wi, ng) <= 0.0f) return {};
     float bsdf_pdf;
     const Vec3f wi_local = to_local(wi);
-    const Vec3f f = EvalBsdf(sp, wo, wi_local, &bsdf_pdf);
+    const Vec3f f = bsdf.Eval(wi_local, &bsdf_pdf);
     if (scenes::MaxComponent(f) <= 0.0f) return {};
     ++*rays;
     if (t_.caster().Occluded(x, wi, 0.0f, dist)) return {};
@@ -465,6 +488,7 @@ RenderedFrame PathTracer::Render(const PinholeCamera& camera,
   std::vector<uint64_t> rays(threads, 0);
   std::vector<std::vector<float>> acc(threads, std::vector<float>(4 * std::max(layers, 1)));
   ParallelFor(tiles_x * tiles_y, threads, [&](int index, int thread) {
+    const FlushDenormals flush;
     const int x0 = (index % tiles_x) * tile, y0 = (index / tiles_x) * tile;
     for (int y = y0; y < std::min(h, y0 + tile); ++y)
       for (int x = x0; x < std::min(w, x0 + tile); ++x)

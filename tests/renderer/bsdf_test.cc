@@ -25,8 +25,47 @@ TEST(Bsdf, SinCos2PiMatchesLibm) {
   EXPECT_NEAR(c, 0.0f, 1e-7);
 }
 
-// The pdf of EvalBsdf integrates over the hemisphere to the fraction of SampleBsdf's samples that
-// it does not reject (GGX reflections can fall below the surface), and SampleBsdf's weight
+// Bsdf::Eval against the textbook form (Walter et al. 2007, eqs. 33-34; glTF 2.0 appendix B):
+// f = F D G1(wo) G1(wi) / (4 cos_o cos_i) + (1 - F) (1 - metallic) base / pi, and the pdf
+// p_spec G1(wo) D / (4 cos_o) + (1 - p_spec) cos_i / pi with p_spec = 0.1 + 0.9 metallic.
+TEST(Bsdf, EvalMatchesTheTextbookForm) {
+  SurfacePoint sp;
+  sp.base_color = {0.9f, 0.4f, 0.1f};
+  sp.metallic = 0.6f;
+  sp.alpha = 0.3f;
+  const float a2 = sp.alpha * sp.alpha;
+  const auto d_ggx = [&](float c) {
+    const float d = c * c * (a2 - 1) + 1;
+    return a2 / (kPi * d * d);
+  };
+  const auto g1 = [&](float c) { return 2 * c / (c + std::sqrt(a2 + (1 - a2) * c * c)); };
+  const Vec3f wo = scenes::Normalize({-0.3f, 0.2f, 0.7f});
+  const Bsdf bsdf(sp, wo);
+  for (const Vec3f wi_raw :
+       {Vec3f{0.3f, -0.2f, 0.7f}, Vec3f{0.0f, 0.0f, 1.0f}, Vec3f{0.8f, 0.5f, 0.1f}}) {
+    const Vec3f wi = scenes::Normalize(wi_raw);
+    const Vec3f h = scenes::Normalize(wo + wi);
+    const float c = 1 - scenes::Dot(wo, h), fresnel_weight = c * c * c * c * c;
+    const float p_spec = 0.1f + 0.9f * sp.metallic;
+    float pdf;
+    const Vec3f f = bsdf.Eval(wi, &pdf);
+    EXPECT_NEAR(pdf, p_spec * g1(wo.z) * d_ggx(h.z) / (4 * wo.z) + (1 - p_spec) * wi.z / kPi,
+                1e-5f * pdf);
+    for (int ch = 0; ch < 3; ++ch) {
+      const float f0 = 0.04f * (1 - sp.metallic) + sp.base_color[ch] * sp.metallic;
+      const float fr = f0 + (1 - f0) * fresnel_weight;
+      const float expected = fr * d_ggx(h.z) * g1(wo.z) * g1(wi.z) / (4 * wo.z * wi.z) +
+                             (1 - fr) * (1 - sp.metallic) * sp.base_color[ch] / kPi;
+      EXPECT_NEAR(f[ch], expected, 1e-5f * expected) << ch;
+    }
+  }
+  float pdf;
+  EXPECT_EQ(bsdf.Eval({0.1f, 0.1f, -0.5f}, &pdf).y, 0.0f);  // Below the surface.
+  EXPECT_EQ(pdf, 0.0f);
+}
+
+// The pdf of Bsdf::Eval integrates over the hemisphere to the fraction of Bsdf::Sample's samples
+// that it does not reject (GGX reflections can fall below the surface), and Bsdf::Sample's weight
 // f cos / pdf averages to the directional albedo, the integral of f cos.
 TEST(Bsdf, PdfIntegratesToOneAndSamplesAreConsistent) {
   SurfacePoint sp;
@@ -34,6 +73,7 @@ TEST(Bsdf, PdfIntegratesToOneAndSamplesAreConsistent) {
   sp.metallic = 0.3f;
   sp.alpha = 0.25f;
   const Vec3f wo = scenes::Normalize({0.4f, 0.1f, 0.9f});
+  const Bsdf bsdf(sp, wo);
   const int n = 512;
   double pdf_sum = 0.0, f_cos_sum = 0.0;
   for (int i = 0; i < n; ++i)
@@ -42,7 +82,7 @@ TEST(Bsdf, PdfIntegratesToOneAndSamplesAreConsistent) {
       const float z = (i + 0.5f) / n, r = std::sqrt(1.0f - z * z);
       const float phi = 2.0f * kPi * (j + 0.5f) / n;
       float pdf;
-      const Vec3f f = EvalBsdf(sp, wo, {r * std::cos(phi), r * std::sin(phi), z}, &pdf);
+      const Vec3f f = bsdf.Eval({r * std::cos(phi), r * std::sin(phi), z}, &pdf);
       pdf_sum += pdf;
       f_cos_sum += f.y * z;
     }
@@ -59,7 +99,7 @@ TEST(Bsdf, PdfIntegratesToOneAndSamplesAreConsistent) {
     const float u_lobe = std::fmod(k * 0.7548776662f, 1.0f);
     Vec3f wi, f;
     float pdf;
-    if (SampleBsdf(sp, wo, u1, u2, u_lobe, &wi, &f, &pdf))
+    if (bsdf.Sample(u1, u2, u_lobe, &wi, &f, &pdf))
       weight_sum += f.y * wi.z / pdf;
     else
       ++rejected;
