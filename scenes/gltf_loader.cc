@@ -218,8 +218,9 @@ void DecodeMeshopt(tinygltf::Model* model, const fs::path& path) {
   }
 }
 
-// One accessor element component as a float, honouring normalized integers (spec 3.11).
-float ComponentValue(const unsigned char* p, int type, bool normalized) {
+// One accessor element component, honouring normalized integers (spec 3.11). Double, so that
+// 32-bit indices above 2^24 stay exact.
+double ComponentValue(const unsigned char* p, int type, bool normalized) {
   switch (type) {
     case TINYGLTF_COMPONENT_TYPE_FLOAT: {
       float v;
@@ -227,7 +228,7 @@ float ComponentValue(const unsigned char* p, int type, bool normalized) {
       return v;
     }
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-      return normalized ? *p / 255.0f : *p;
+      return normalized ? *p / 255.0f : static_cast<float>(*p);
     case TINYGLTF_COMPONENT_TYPE_BYTE: {
       const int8_t v = static_cast<int8_t>(*p);
       return normalized ? std::max(v / 127.0f, -1.0f) : v;
@@ -245,7 +246,7 @@ float ComponentValue(const unsigned char* p, int type, bool normalized) {
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
       uint32_t v;
       std::memcpy(&v, p, 4);
-      return static_cast<float>(v);
+      return v;
     }
     default:
       return 0.0f;
@@ -258,6 +259,54 @@ struct AccessorData {
   std::vector<double> values;  // count * components.
 };
 
+// length bytes of bufferView view_index from offset on, bounds-checked against the view and its
+// buffer.
+const unsigned char* ViewBytes(const tinygltf::Model& model, int view_index, size_t offset,
+                               size_t length, const fs::path& path, const std::string& where) {
+  if (view_index < 0 || view_index >= static_cast<int>(model.bufferViews.size()))
+    ThrowFileError(path, where + " refers to a missing bufferView");
+  const tinygltf::BufferView& view = model.bufferViews[view_index];
+  if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size()))
+    ThrowFileError(path, where + " refers to a missing buffer");
+  const tinygltf::Buffer& buffer = model.buffers[view.buffer];
+  if (offset + length > view.byteLength || view.byteOffset + offset + length > buffer.data.size())
+    ThrowFileError(path, where + " reads past the end of its buffer (truncated file?)");
+  return buffer.data.data() + view.byteOffset + offset;
+}
+
+// Sparse substitution (glTF 2.0 spec 3.6.2.3): element indices[i] takes values[i], on top of the
+// dense data (or zeros when the accessor has no bufferView). Morph-target deltas and edited
+// positions are stored this way.
+void ApplySparse(const tinygltf::Model& model, const tinygltf::Accessor& acc, int component_size,
+                 AccessorData* data, const fs::path& path, const std::string& where) {
+  const auto& sparse = acc.sparse;
+  if (sparse.count < 1 || static_cast<size_t>(sparse.count) > data->count)
+    ThrowFileError(path, where + ": sparse count " + std::to_string(sparse.count) +
+                             " is not in [1, " + std::to_string(data->count) + "]");
+  const int index_type = sparse.indices.componentType;
+  if (index_type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+      index_type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+      index_type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+    ThrowFileError(path, where + ": sparse indices must be unsigned byte, short or int");
+  const size_t count = static_cast<size_t>(sparse.count);
+  const size_t index_size = static_cast<size_t>(tinygltf::GetComponentSizeInBytes(index_type));
+  const size_t element = static_cast<size_t>(component_size) * data->components;
+  const unsigned char* indices =
+      ViewBytes(model, sparse.indices.bufferView, sparse.indices.byteOffset, count * index_size,
+                path, where + " (sparse indices)");
+  const unsigned char* values = ViewBytes(model, sparse.values.bufferView, sparse.values.byteOffset,
+                                          count * element, path, where + " (sparse values)");
+  for (size_t i = 0; i < count; ++i) {
+    const size_t k =
+        static_cast<size_t>(ComponentValue(indices + i * index_size, index_type, false));
+    if (k >= data->count)
+      ThrowFileError(path, where + ": sparse index " + std::to_string(k) + " is out of range");
+    for (int c = 0; c < data->components; ++c)
+      data->values[k * data->components + c] = ComponentValue(
+          values + i * element + c * component_size, acc.componentType, acc.normalized);
+  }
+}
+
 AccessorData ReadAccessor(const tinygltf::Model& model, int index, const fs::path& path) {
   const std::string where = "accessor " + std::to_string(index);
   if (index < 0 || index >= static_cast<int>(model.accessors.size()))
@@ -269,27 +318,25 @@ AccessorData ReadAccessor(const tinygltf::Model& model, int index, const fs::pat
   const int component_size = tinygltf::GetComponentSizeInBytes(acc.componentType);
   if (data.components <= 0 || component_size <= 0)
     ThrowFileError(path, where + " has an unknown type");
-  if (acc.sparse.isSparse) ThrowFileError(path, where + ": sparse accessors are not supported");
   data.values.assign(data.count * data.components, 0.0);
-  if (acc.bufferView < 0) return data;  // All zeros (spec 3.6.2.3).
+  if (acc.bufferView < 0) {  // All zeros (spec 3.6.2.3), unless sparse values replace some.
+    if (acc.sparse.isSparse) ApplySparse(model, acc, component_size, &data, path, where);
+    return data;
+  }
+  const size_t element = static_cast<size_t>(component_size) * data.components;
   if (acc.bufferView >= static_cast<int>(model.bufferViews.size()))
     ThrowFileError(path, where + " refers to a missing bufferView");
-  const tinygltf::BufferView& view = model.bufferViews[acc.bufferView];
-  if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size()))
-    ThrowFileError(path, where + " refers to a missing buffer");
-  const tinygltf::Buffer& buffer = model.buffers[view.buffer];
-  const size_t element = static_cast<size_t>(component_size) * data.components;
-  const size_t stride = view.byteStride ? view.byteStride : element;
-  const size_t start = view.byteOffset + acc.byteOffset;
-  if (data.count > 0 && (start + (data.count - 1) * stride + element > buffer.data.size() ||
-                         acc.byteOffset + (data.count - 1) * stride + element > view.byteLength))
-    ThrowFileError(path, where + " reads past the end of its buffer (truncated file?)");
-  for (size_t i = 0; i < data.count; ++i) {
-    const unsigned char* p = buffer.data.data() + start + i * stride;
-    for (int c = 0; c < data.components; ++c)
-      data.values[i * data.components + c] =
-          ComponentValue(p + c * component_size, acc.componentType, acc.normalized);
+  const size_t byte_stride = model.bufferViews[acc.bufferView].byteStride;
+  const size_t stride = byte_stride ? byte_stride : element;
+  if (data.count > 0) {
+    const unsigned char* bytes = ViewBytes(model, acc.bufferView, acc.byteOffset,
+                                           (data.count - 1) * stride + element, path, where);
+    for (size_t i = 0; i < data.count; ++i)
+      for (int c = 0; c < data.components; ++c)
+        data.values[i * data.components + c] = ComponentValue(
+            bytes + i * stride + c * component_size, acc.componentType, acc.normalized);
   }
+  if (acc.sparse.isSparse) ApplySparse(model, acc, component_size, &data, path, where);
   return data;
 }
 

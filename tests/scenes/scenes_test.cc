@@ -151,6 +151,81 @@ TEST(GltfLoader, UnsupportedRequiredExtensionIsAnErrorOptionalAWarning) {
 
 // A .gltf whose vertex and index bufferViews are EXT_meshopt_compression streams, with an
 // uncompressed fallback buffer that has no uri (as gltfpack writes them).
+// A quad whose positions come from a dense accessor with two vertices replaced by sparse values
+// (glTF 2.0 spec 3.6.2.3), and from a sparse accessor without a bufferView (zeros elsewhere).
+TEST(GltfLoader, SparseAccessorsReplaceListedElements) {
+  testing::TempDir dir;
+  const std::vector<float> dense = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+  const std::vector<uint16_t> quad = {0, 1, 2, 0, 2, 3};
+  const std::vector<uint8_t> sparse_index = {1, 3, 0, 0};  // Two indices, padded to 4 bytes.
+  const std::vector<float> sparse_value = {2, 0, 0.5f, 0, 3, 0.25f};
+  std::string bin;
+  const auto append = [&](const void* data, size_t bytes) {
+    bin.append(static_cast<const char*>(data), bytes);
+  };
+  append(dense.data(), 48);
+  append(quad.data(), 12);
+  append(sparse_index.data(), 4);
+  append(sparse_value.data(), 24);
+  WriteBytes(dir / "s.bin", bin);
+  const auto sparse = [](int index_view, int value_view) {
+    return nlohmann::json{{"count", 2},
+                          {"indices", {{"bufferView", index_view}, {"componentType", 5121}}},
+                          {"values", {{"bufferView", value_view}}}};
+  };
+  nlohmann::json doc = {
+      {"asset", {{"version", "2.0"}}},
+      {"buffers", {{{"uri", "s.bin"}, {"byteLength", bin.size()}}}},
+      {"bufferViews",
+       {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 48}},
+        {{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 12}},
+        {{"buffer", 0}, {"byteOffset", 60}, {"byteLength", 4}},
+        {{"buffer", 0}, {"byteOffset", 64}, {"byteLength", 24}}}},
+      {"accessors",
+       {{{"bufferView", 0},
+         {"componentType", 5126},
+         {"count", 4},
+         {"type", "VEC3"},
+         {"min", {0, 0, 0}},
+         {"max", {2, 3, 0.5}},
+         {"sparse", sparse(2, 3)}},
+        {{"bufferView", 1}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}},
+        {{"componentType", 5126},
+         {"count", 4},
+         {"type", "VEC3"},
+         {"min", {0, 0, 0}},
+         {"max", {2, 3, 0.5}},
+         {"sparse", sparse(2, 3)}}}},
+      {"meshes",
+       {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"indices", 1}}}}},
+        {{"primitives", {{{"attributes", {{"POSITION", 2}}}, {"indices", 1}}}}}}},
+      {"nodes", {{{"mesh", 0}}, {{"mesh", 1}}}},
+      {"scenes", {{{"nodes", {0, 1}}}}},
+      {"scene", 0}};
+  WriteBytes(dir / "sparse.gltf", doc.dump());
+  const Scene s = LoadGltfScene(dir / "sparse.gltf");
+  ASSERT_EQ(s.positions.size(), 8u);
+  ASSERT_EQ(s.triangles.size(), 4u);
+  const auto corner = [&](int mesh, int vertex) {
+    return s.positions[s.triangles[2 * mesh].v[0] + vertex];
+  };
+  EXPECT_FLOAT_EQ(corner(0, 1).x, 2.0f);  // Replaced.
+  EXPECT_FLOAT_EQ(corner(0, 1).z, 0.5f);
+  EXPECT_FLOAT_EQ(corner(0, 2).x, 1.0f);   // Dense.
+  EXPECT_FLOAT_EQ(corner(0, 3).y, 3.0f);   // Replaced.
+  EXPECT_FLOAT_EQ(corner(1, 2).x, 0.0f);   // No bufferView: zero.
+  EXPECT_FLOAT_EQ(corner(1, 3).z, 0.25f);  // Replaced.
+  doc["accessors"][0]["sparse"]["count"] = 5;
+  WriteBytes(dir / "bad.gltf", doc.dump());
+  EXPECT_NE(ErrorOf([&] { LoadGltfScene(dir / "bad.gltf"); }).find("sparse count 5"),
+            std::string::npos);
+  doc["accessors"][0]["sparse"]["count"] = 2;
+  doc["bufferViews"][2]["byteLength"] = 1;
+  WriteBytes(dir / "bad.gltf", doc.dump());
+  EXPECT_NE(ErrorOf([&] { LoadGltfScene(dir / "bad.gltf"); }).find("(sparse indices) reads past"),
+            std::string::npos);
+}
+
 TEST(GltfLoader, MeshoptCompressedBuffersDecode) {
   testing::TempDir dir;
   const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0.5f};
