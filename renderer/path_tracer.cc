@@ -381,12 +381,15 @@ class Integrator {
       if (!m.double_sided && cos_l <= 0.0f) return {};
       if (std::fabs(cos_l) < 1e-6f) return {};
       Vec3f le = m.emission;
-      if (m.emission_texture.Valid()) {
+      if (m.emission_texture.Valid() || m.IsCutout()) {
         const Vec2f uv = {
             b0 * scene_.uvs[tri.v[0]].x + b1 * scene_.uvs[tri.v[1]].x + b2 * scene_.uvs[tri.v[2]].x,
             b0 * scene_.uvs[tri.v[0]].y + b1 * scene_.uvs[tri.v[1]].y +
                 b2 * scene_.uvs[tri.v[2]].y};
-        le *= TexRgb(lights_.textures, m.emission_texture, uv);
+        if (m.emission_texture.Valid()) le *= TexRgb(lights_.textures, m.emission_texture, uv);
+        // A cutout emitter emits where it is present: the expected coverage, as BSDF-sampled
+        // rays see it (holes of masks emit nothing).
+        le *= Coverage(scene_, m, uv);
       }
       light_pdf = lights_.pmf[t] * dist * dist / (lights_.area[j] * std::fabs(cos_l));
       li = le / light_pdf;

@@ -4,8 +4,11 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <cstring>
+#include <initializer_list>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "core/error.h"
 
@@ -14,9 +17,16 @@ namespace codedvo::renderer {
 struct RayCaster::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
+  const scenes::Scene* source = nullptr;
+  // Scene triangle index of each Embree primitive, per geometry (0: opaque, 1: cutout); empty
+  // when there is one geometry holding every triangle in scene order.
+  std::vector<uint32_t> triangles[2];
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
+  }
+  uint32_t SceneTriangle(unsigned geometry, unsigned primitive) const {
+    return triangles[geometry].empty() ? primitive : triangles[geometry][primitive];
   }
 };
 
@@ -28,23 +38,64 @@ void ThrowIfError(RTCDevice device, const std::string& what) {
     throw Error("embree: " + what + " failed (error " + std::to_string(e) + ")");
 }
 
-}  // namespace
+uint32_t FloatBits(float f) {
+  uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  return b;
+}
 
-RayCaster::RayCaster(const scenes::Scene& scene) : impl_(std::make_unique<Impl>()) {
-  impl_->device = rtcNewDevice(nullptr);
-  if (!impl_->device) throw Error("embree: could not create a device");
-  impl_->scene = rtcNewScene(impl_->device);
-  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
-  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+// A uniform number in [0, 1) from the ray and the primitive, for stochastic (blend) alpha: the
+// same ray always makes the same decision, so renders stay deterministic.
+float HashToUnit(std::initializer_list<uint32_t> words) {
+  uint64_t h = 0x9E3779B97F4A7C15ull;
+  for (uint32_t w : words) {
+    h ^= w;
+    h *= 0xff51afd7ed558ccdull;
+    h ^= h >> 33;
+  }
+  h *= 0xc4ceb9fe1a85ec53ull;
+  h ^= h >> 33;
+  return static_cast<float>(h >> 40) * (1.0f / 16777216.0f);
+}
+
+// Embree filter (intersection and occlusion) of the cutout geometry: invalidates the hits where
+// the surface is absent.
+void CutoutFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* impl = static_cast<const RayCaster::Impl*>(args->geometryUserPtr);
+  const scenes::Scene& scene = *impl->source;
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const unsigned primitive = RTCHitN_primID(args->hit, args->N, i);
+    const scenes::Triangle& tri = scene.triangles[impl->triangles[1][primitive]];
+    const float b1 = RTCHitN_u(args->hit, args->N, i), b2 = RTCHitN_v(args->hit, args->N, i);
+    const float b0 = 1.0f - b1 - b2;
+    const scenes::Vec2f uv = {
+        b0 * scene.uvs[tri.v[0]].x + b1 * scene.uvs[tri.v[1]].x + b2 * scene.uvs[tri.v[2]].x,
+        b0 * scene.uvs[tri.v[0]].y + b1 * scene.uvs[tri.v[1]].y + b2 * scene.uvs[tri.v[2]].y};
+    const float u_blend = HashToUnit({primitive, FloatBits(RTCRayN_org_x(args->ray, args->N, i)),
+                                      FloatBits(RTCRayN_org_y(args->ray, args->N, i)),
+                                      FloatBits(RTCRayN_org_z(args->ray, args->N, i)),
+                                      FloatBits(RTCRayN_dir_x(args->ray, args->N, i)),
+                                      FloatBits(RTCRayN_dir_y(args->ray, args->N, i)),
+                                      FloatBits(RTCRayN_dir_z(args->ray, args->N, i))});
+    if (!SurfacePresent(scene, scene.materials[tri.material], uv, u_blend)) args->valid[i] = 0;
+  }
+}
+
+// Attaches the given triangles (all, in scene order, when indices is null) as Embree triangle
+// geometry id (0 opaque, 1 cutout with the alpha filter).
+void AddGeometry(RayCaster::Impl* impl, const std::vector<uint32_t>* indices, unsigned id) {
+  const scenes::Scene& scene = *impl->source;
+  const size_t count = indices ? indices->size() : scene.triangles.size();
+  RTCGeometry geom = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
                                                                RTC_FORMAT_FLOAT3, 3 * sizeof(float),
                                                                scene.positions.size()));
-  auto* indices = static_cast<unsigned*>(
-      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                              3 * sizeof(unsigned), scene.triangles.size()));
-  if (!vertices || !indices) {
+  auto* index_buffer = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), count));
+  if (!vertices || !index_buffer) {
     rtcReleaseGeometry(geom);
-    ThrowIfError(impl_->device, "buffer allocation");
+    ThrowIfError(impl->device, "buffer allocation");
     throw Error("embree: buffer allocation failed");
   }
   for (size_t i = 0; i < scene.positions.size(); ++i) {
@@ -52,12 +103,52 @@ RayCaster::RayCaster(const scenes::Scene& scene) : impl_(std::make_unique<Impl>(
     vertices[3 * i + 1] = scene.positions[i].y;
     vertices[3 * i + 2] = scene.positions[i].z;
   }
-  for (size_t i = 0; i < scene.triangles.size(); ++i)
+  for (size_t i = 0; i < count; ++i)
     for (int k = 0; k < 3; ++k)
-      indices[3 * i + k] = scene.triangles[i].v[k];
+      index_buffer[3 * i + k] = scene.triangles[indices ? (*indices)[i] : i].v[k];
+  if (id == 1) {
+    rtcSetGeometryUserData(geom, impl);
+    rtcSetGeometryIntersectFilterFunction(geom, CutoutFilter);
+    rtcSetGeometryOccludedFilterFunction(geom, CutoutFilter);
+  }
   rtcCommitGeometry(geom);
-  rtcAttachGeometry(impl_->scene, geom);
+  rtcAttachGeometryByID(impl->scene, geom, id);
   rtcReleaseGeometry(geom);
+}
+
+}  // namespace
+
+float Coverage(const scenes::Scene& scene, const scenes::Material& m, scenes::Vec2f uv) {
+  if (!m.IsCutout()) return 1.0f;
+  float alpha = m.alpha;
+  if (m.base_color_texture.Valid()) {
+    const scenes::TextureRef& ref = m.base_color_texture;
+    alpha *= scene.textures[ref.texture].Sample(ref.Transform(uv))[3];
+  }
+  if (m.alpha_mode == scenes::AlphaMode::kMask) return alpha >= m.alpha_cutoff ? 1.0f : 0.0f;
+  return std::clamp(alpha, 0.0f, 1.0f);
+}
+
+bool SurfacePresent(const scenes::Scene& scene, const scenes::Material& m, scenes::Vec2f uv,
+                    float u_blend) {
+  return u_blend < Coverage(scene, m, uv);
+}
+
+RayCaster::RayCaster(const scenes::Scene& scene) : impl_(std::make_unique<Impl>()) {
+  impl_->source = &scene;
+  impl_->device = rtcNewDevice(nullptr);
+  if (!impl_->device) throw Error("embree: could not create a device");
+  impl_->scene = rtcNewScene(impl_->device);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  for (uint32_t i = 0; i < scene.triangles.size(); ++i)
+    impl_->triangles[scene.materials[scene.triangles[i].material].IsCutout() ? 1 : 0].push_back(i);
+  if (impl_->triangles[1].empty()) {
+    impl_->triangles[0].clear();  // One geometry in scene order: no index map.
+    AddGeometry(impl_.get(), nullptr, 0);
+  } else {
+    if (!impl_->triangles[0].empty()) AddGeometry(impl_.get(), &impl_->triangles[0], 0);
+    AddGeometry(impl_.get(), &impl_->triangles[1], 1);
+  }
   rtcCommitScene(impl_->scene);
   ThrowIfError(impl_->device, "scene build");
 }
@@ -87,7 +178,7 @@ RayHit RayCaster::Intersect(scenes::Vec3f o, scenes::Vec3f d, float t_min, float
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
   hit.hit = true;
   hit.t = rh.ray.tfar;
-  hit.triangle = rh.hit.primID;
+  hit.triangle = impl_->SceneTriangle(rh.hit.geomID, rh.hit.primID);
   hit.b1 = rh.hit.u;
   hit.b2 = rh.hit.v;
   return hit;
@@ -119,7 +210,7 @@ void RayCaster::IntersectCoherent(scenes::Vec3f o, const scenes::Vec3f* dirs, in
       if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
       hit.hit = true;
       hit.t = rh.ray.tfar;
-      hit.triangle = rh.hit.primID;
+      hit.triangle = impl_->SceneTriangle(rh.hit.geomID, rh.hit.primID);
       hit.b1 = rh.hit.u;
       hit.b2 = rh.hit.v;
     }

@@ -584,6 +584,15 @@ class Builder {
       emissive.extensions = g.emissiveTexture.extensions;
       m.emission_texture = TextureSlot(emissive, true);
       m.double_sided = g.doubleSided;
+      if (pbr.baseColorFactor.size() == 4) m.alpha = static_cast<float>(pbr.baseColorFactor[3]);
+      m.alpha_cutoff = static_cast<float>(g.alphaCutoff);
+      if (g.alphaMode == "MASK") {
+        m.alpha_mode = AlphaMode::kMask;
+      } else if (g.alphaMode == "BLEND") {
+        m.alpha_mode = AlphaMode::kBlend;
+      } else if (!g.alphaMode.empty() && g.alphaMode != "OPAQUE") {
+        ThrowFileError(path_, "material '" + g.name + "': unknown alphaMode '" + g.alphaMode + "'");
+      }
     } else {
       m.name = "default";
     }

@@ -92,16 +92,29 @@ struct TextureRef {
 
 // glTF 2.0 PBR metallic-roughness (glTF spec section 3.9.2), emission already multiplied by
 // KHR_materials_emissive_strength.
+// glTF alphaMode: how the base colour's alpha (factor x texture) covers the surface.
+enum class AlphaMode {
+  kOpaque,  // Alpha ignored.
+  kMask,    // Present where alpha >= alpha_cutoff, a hole elsewhere (leaves, fences, decals).
+  kBlend,   // Present with probability alpha (stochastic transparency: unbiased on average).
+};
+
 struct Material {
   std::string name;
-  Vec3f base_color = {1.0f, 1.0f, 1.0f};  // Linear base colour factor.
-  TextureRef base_color_texture;          // Multiplies base_color (decoded from sRGB).
-  float metallic = 1.0f;                  // glTF default 1.
-  float roughness = 1.0f;                 // Perceptual roughness; GGX alpha = roughness^2.
-  TextureRef metallic_roughness_texture;  // B = metallic, G = roughness (linear).
-  Vec3f emission;                         // Emitted radiance (factor * strength).
-  TextureRef emission_texture;            // Multiplies emission (decoded from sRGB).
-  bool double_sided = false;              // Emits from both faces when true.
+  Vec3f base_color = {1.0f, 1.0f, 1.0f};      // Linear base colour factor.
+  TextureRef base_color_texture;              // Multiplies base_color (decoded from sRGB).
+  float metallic = 1.0f;                      // glTF default 1.
+  float roughness = 1.0f;                     // Perceptual roughness; GGX alpha = roughness^2.
+  TextureRef metallic_roughness_texture;      // B = metallic, G = roughness (linear).
+  Vec3f emission;                             // Emitted radiance (factor * strength).
+  TextureRef emission_texture;                // Multiplies emission (decoded from sRGB).
+  bool double_sided = false;                  // Emits from both faces when true.
+  AlphaMode alpha_mode = AlphaMode::kOpaque;  // glTF alphaMode.
+  float alpha = 1.0f;                         // Base colour factor alpha (x texture alpha).
+  float alpha_cutoff = 0.5f;                  // kMask threshold (glTF alphaCutoff).
+
+  // Whether rays may pass through the surface (alpha mode mask or blend).
+  bool IsCutout() const { return alpha_mode != AlphaMode::kOpaque; }
 };
 
 // One triangle: vertex indices into Scene's vertex arrays and a material index.
