@@ -62,13 +62,8 @@ TEST(Alpha, CameraSeesTheWallThroughTheMask) {
   RenderOptions o;
   o.spp = 4;
   const PathTracer tracer(s, o);
-  PinholeCamera camera;
-  camera.width = 32;
-  camera.height = 16;
-  camera.fx = camera.fy = 16.0;
-  camera.cx = 15.5;
-  camera.cy = 7.5;
-  const RenderedFrame f = tracer.Render(camera, Eigen::Isometry3d::Identity(), 0);
+  const RenderedFrame f =
+      tracer.Render(testing::SmallCamera(32, 16, 16.0), Eigen::Isometry3d::Identity(), 0);
   for (int y = 0; y < 16; ++y)
     for (int x = 0; x < 32; ++x) {
       // Planar depth of the pixel centre: the wall (2 m) left of centre, the quad (1 m) right.

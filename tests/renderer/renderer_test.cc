@@ -17,16 +17,7 @@ using scenes::Vec3f;
 using testing::AddInwardCube;
 using testing::AddQuad;
 using testing::Diffuse;
-
-PinholeCamera SmallCamera(int w, int h, double f) {
-  PinholeCamera c;
-  c.width = w;
-  c.height = h;
-  c.fx = c.fy = f;
-  c.cx = (w - 1) / 2.0;
-  c.cy = (h - 1) / 2.0;
-  return c;
-}
+using testing::SmallCamera;
 
 double Mean(const Image& image) {
   double s = 0;

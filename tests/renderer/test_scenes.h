@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 
+#include "renderer/camera.h"
 #include "scenes/scene.h"
 
 namespace codedvo::renderer::testing {
@@ -41,6 +42,17 @@ inline void AddInwardCube(scenes::Scene* s, float h, int m) {
   AddQuad(s, {h, -h, h}, {-w, 0, 0}, {0, w, 0}, m);   // z = +h, normal -Z.
   AddQuad(s, {-h, -h, h}, {0, 0, -w}, {0, w, 0}, m);  // x = -h, normal +X.
   AddQuad(s, {h, -h, -h}, {0, 0, w}, {0, w, 0}, m);   // x = +h, normal -X.
+}
+
+// A w x h pinhole camera with focal length f (pixels) and the principal point at the centre.
+inline PinholeCamera SmallCamera(int w, int h, double f) {
+  PinholeCamera c;
+  c.width = w;
+  c.height = h;
+  c.fx = c.fy = f;
+  c.cx = (w - 1) / 2.0;
+  c.cy = (h - 1) / 2.0;
+  return c;
 }
 
 // Converts a camera-frame point to world for pose world_from_cam.
