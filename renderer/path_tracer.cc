@@ -265,6 +265,8 @@ class Integrator {
       Vec3f ns = Normalize(scene_.normals[tri.v[0]] * b0 + scene_.normals[tri.v[1]] * hit.b1 +
                            scene_.normals[tri.v[2]] * hit.b2);
       if (Dot(ns, ns) < 0.5f) ns = ng;
+      if (m.normal_texture.Valid() && !scene_.tangents.empty())
+        ns = NormalMapped(tri, b0, hit.b1, hit.b2, ns, m, uv);
       if (Dot(ns, ng) < 0.0f) ns = -ns;
       const Vec3f wo_world = -d;
       if (Dot(ns, wo_world) <= 1e-4f) ns = ng;
@@ -327,6 +329,23 @@ class Integrator {
   }
 
  private:
+  // Shading normal n perturbed by m's normal texture at uv (glTF 2.0 spec 3.9.3):
+  // n' = normalize(T x + B y + n z) with (x, y, z) = (2 rgb - 1) * (scale, scale, 1), T the
+  // interpolated tangent made orthogonal to n and B = w (n x T).
+  Vec3f NormalMapped(const scenes::Triangle& tri, float b0, float b1, float b2, Vec3f n,
+                     const scenes::Material& m, Vec2f uv) const {
+    const auto& tangents = scene_.tangents;
+    Vec3f t = tangents[tri.v[0]] * b0 + tangents[tri.v[1]] * b1 + tangents[tri.v[2]] * b2;
+    t = t - n * Dot(n, t);
+    if (Dot(t, t) < 1e-12f) return n;  // No usable tangent (degenerate texture coordinates).
+    t = Normalize(t);
+    const Vec3f b = Cross(n, t) * scene_.tangent_signs[tri.v[0]];
+    const Vec3f c = TexRgb(lights_.textures, m.normal_texture, uv);
+    const Vec3f mapped = Normalize(t * ((2 * c.x - 1) * m.normal_scale) +
+                                   b * ((2 * c.y - 1) * m.normal_scale) + n * (2 * c.z - 1));
+    return Dot(mapped, mapped) > 0.5f ? mapped : n;
+  }
+
   // One next-event estimate: a light chosen by power, MIS-weighted against BSDF sampling.
   template <typename ToLocal>
   Vec3f SampleLight(const Bsdf& bsdf, Vec3f x, Vec3f ng, const ToLocal& to_local, float u_select,

@@ -437,8 +437,13 @@ class Builder {
     AccessorData uv;
     auto uv_it = prim.attributes.find("TEXCOORD_0");
     if (uv_it != prim.attributes.end()) uv = ReadAccessor(model_, uv_it->second, path_);
-    if ((nrm.count && nrm.count != pos.count) || (uv.count && uv.count != pos.count))
+    AccessorData tan;
+    auto tan_it = prim.attributes.find("TANGENT");
+    if (tan_it != prim.attributes.end()) tan = ReadAccessor(model_, tan_it->second, path_);
+    if ((nrm.count && nrm.count != pos.count) || (uv.count && uv.count != pos.count) ||
+        (tan.count && tan.count != pos.count))
       ThrowFileError(path_, "a primitive's attributes differ in count");
+    if (tan.count && tan.components != 4) ThrowFileError(path_, "TANGENT is not a VEC4 accessor");
     const std::vector<uint32_t> tris = TriangleIndices(prim, pos.count);
 
     const Eigen::Matrix3d linear = world.topLeftCorner<3, 3>();
@@ -460,8 +465,18 @@ class Builder {
         t = {static_cast<float>(uv.values[i * uv.components]),
              static_cast<float>(uv.values[i * uv.components + 1])};
       scene_->uvs.push_back(t);
+      if (tan.count) {
+        // Tangents transform with the model matrix; a mirroring one flips the handedness.
+        const Eigen::Vector3d d(tan.values[i * 4], tan.values[i * 4 + 1], tan.values[i * 4 + 2]);
+        scene_->tangents.push_back(Normalize(ToVec(linear * d)));
+        scene_->tangent_signs.push_back((tan.values[i * 4 + 3] < 0) != flip ? -1.0f : 1.0f);
+      } else {
+        scene_->tangents.push_back({});
+        scene_->tangent_signs.push_back(1.0f);
+      }
     }
     const int material = MaterialIndex(prim.material);
+    first_triangle_ = scene_->triangles.size();
     for (size_t i = 0; i + 2 < tris.size(); i += 3) {
       Triangle t;
       t.v = {base + tris[i], base + (flip ? tris[i + 2] : tris[i + 1]),
@@ -470,6 +485,37 @@ class Builder {
       scene_->triangles.push_back(t);
     }
     if (!nrm.count) ComputeNormals(base, tris, flip);
+    if (!tan.count) ComputeTangents(base);
+  }
+
+  // Per-vertex tangents from the texture coordinates (Lengyel, "Computing Tangent Space Basis
+  // Vectors for an Arbitrary Mesh", 2001) for a primitive without TANGENT: dP/du accumulated
+  // over the vertex's triangles, made orthogonal to the normal; the sign makes the bitangent
+  // follow -dP/dv. The primitive's triangles are the last ones added.
+  void ComputeTangents(uint32_t base) {
+    const auto& P = scene_->positions;
+    const auto& UV = scene_->uvs;
+    const size_t n = P.size() - base;
+    std::vector<Vec3f> du(n), dv(n);
+    for (size_t k = first_triangle_; k < scene_->triangles.size(); ++k) {
+      const auto& v = scene_->triangles[k].v;
+      const Vec3f e1 = P[v[1]] - P[v[0]], e2 = P[v[2]] - P[v[0]];
+      const Vec2f t1 = {UV[v[1]].x - UV[v[0]].x, UV[v[1]].y - UV[v[0]].y};
+      const Vec2f t2 = {UV[v[2]].x - UV[v[0]].x, UV[v[2]].y - UV[v[0]].y};
+      const float det = t1.x * t2.y - t2.x * t1.y;
+      if (std::fabs(det) < 1e-20f) continue;
+      const Vec3f s_dir = (e1 * t2.y - e2 * t1.y) / det, t_dir = (e2 * t1.x - e1 * t2.x) / det;
+      for (uint32_t i : v) {
+        du[i - base] += s_dir;
+        dv[i - base] += t_dir;
+      }
+    }
+    for (size_t i = 0; i < n; ++i) {
+      const Vec3f nrm = scene_->normals[base + i];
+      const Vec3f t = Normalize(du[i] - nrm * Dot(nrm, du[i]));
+      scene_->tangents[base + i] = t;
+      scene_->tangent_signs[base + i] = Dot(Cross(nrm, t), dv[i]) > 0.0f ? -1.0f : 1.0f;
+    }
   }
 
   // Area-weighted vertex normals for a primitive without NORMAL.
@@ -583,6 +629,12 @@ class Builder {
       emissive.texCoord = g.emissiveTexture.texCoord;
       emissive.extensions = g.emissiveTexture.extensions;
       m.emission_texture = TextureSlot(emissive, true);
+      tinygltf::TextureInfo normal;
+      normal.index = g.normalTexture.index;
+      normal.texCoord = g.normalTexture.texCoord;
+      normal.extensions = g.normalTexture.extensions;
+      m.normal_texture = TextureSlot(normal, false);
+      m.normal_scale = static_cast<float>(g.normalTexture.scale);
       m.double_sided = g.doubleSided;
       if (pbr.baseColorFactor.size() == 4) m.alpha = static_cast<float>(pbr.baseColorFactor[3]);
       m.alpha_cutoff = static_cast<float>(g.alphaCutoff);
@@ -640,6 +692,7 @@ class Builder {
   std::map<int, int> materials_;
   std::set<std::string> warned_;
   int skipped_ = 0;
+  size_t first_triangle_ = 0;  // First scene triangle of the primitive being added.
 };
 
 }  // namespace

@@ -54,6 +54,9 @@ void Scene::Check() const {
   const std::string where = "scene '" + name + "': ";
   Ensure(normals.size() == positions.size() && uvs.size() == positions.size(),
          where + "positions, normals and uvs differ in count");
+  Ensure(tangents.size() == tangent_signs.size() &&
+             (tangents.empty() || tangents.size() == positions.size()),
+         where + "tangents must be absent or one (with its sign) per position");
   for (const Vec3f& p : positions)
     Ensure(Finite(p), where + "a vertex position is not finite");
   for (const Triangle& t : triangles) {
@@ -70,6 +73,7 @@ void Scene::Check() const {
     check_ref(m.base_color_texture, m);
     check_ref(m.metallic_roughness_texture, m);
     check_ref(m.emission_texture, m);
+    check_ref(m.normal_texture, m);
     Ensure(Finite(m.base_color) && Finite(m.emission) && std::isfinite(m.metallic) &&
                std::isfinite(m.roughness) && std::isfinite(m.alpha) &&
                std::isfinite(m.alpha_cutoff),

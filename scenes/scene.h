@@ -109,6 +109,8 @@ struct Material {
   Vec3f emission;                             // Emitted radiance (factor * strength).
   TextureRef emission_texture;                // Multiplies emission (decoded from sRGB).
   bool double_sided = false;                  // Emits from both faces when true.
+  TextureRef normal_texture;                  // Tangent-space normals (linear), or none.
+  float normal_scale = 1.0f;                  // Scales the texture normal's x and y (glTF).
   AlphaMode alpha_mode = AlphaMode::kOpaque;  // glTF alphaMode.
   float alpha = 1.0f;                         // Base colour factor alpha (x texture alpha).
   float alpha_cutoff = 0.5f;                  // kMask threshold (glTF alphaCutoff).
@@ -141,6 +143,11 @@ struct Scene {
   std::vector<Vec3f> positions;  // World space, metres.
   std::vector<Vec3f> normals;    // Unit shading normals, one per position.
   std::vector<Vec2f> uvs;        // TEXCOORD_0, one per position (0 when absent).
+  // Normal mapping frame, one per position, or both empty (no normal maps): unit tangent along
+  // +u and the sign w of the bitangent b = w (normal x tangent), which points along -v (up the
+  // image, glTF's convention for normal textures).
+  std::vector<Vec3f> tangents;
+  std::vector<float> tangent_signs;
   std::vector<Triangle> triangles;
   std::vector<Material> materials;
   std::vector<Texture> textures;

@@ -270,6 +270,62 @@ TEST(GltfLoader, AlphaModesAreRead) {
             std::string::npos);
 }
 
+// Tangents for normal maps: computed from the texture coordinates when TANGENT is absent (along
+// +u, bitangent sign making w (n x t) follow -v), read and transformed when present (a mirroring
+// node flips the sign).
+TEST(GltfLoader, TangentsAreComputedOrReadAndTransformed) {
+  testing::TempDir dir;
+  // Quad in the z = 0 plane, normal +z; u along +y, v along +x (rotated texture).
+  const std::vector<float> pos = {0, 0, 0, 0, 1, 0, 1, 1, 0, 1, 0, 0};
+  const std::vector<float> uv = {0, 0, 1, 0, 1, 1, 0, 1};
+  const std::vector<float> tangent = {1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1};
+  const std::vector<uint16_t> idx = {0, 2, 1, 0, 3, 2};
+  std::string bin;
+  for (const auto* v : {&pos, &uv, &tangent})
+    bin.append(reinterpret_cast<const char*>(v->data()), v->size() * 4);
+  bin.append(reinterpret_cast<const char*>(idx.data()), 12);
+  WriteBytes(dir / "q.bin", bin);
+  nlohmann::json doc = {
+      {"asset", {{"version", "2.0"}}},
+      {"buffers", {{{"uri", "q.bin"}, {"byteLength", bin.size()}}}},
+      {"bufferViews",
+       {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 48}},
+        {{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 32}},
+        {{"buffer", 0}, {"byteOffset", 80}, {"byteLength", 64}},
+        {{"buffer", 0}, {"byteOffset", 144}, {"byteLength", 12}}}},
+      {"accessors",
+       {{{"bufferView", 0},
+         {"componentType", 5126},
+         {"count", 4},
+         {"type", "VEC3"},
+         {"min", {0, 0, 0}},
+         {"max", {1, 1, 0}}},
+        {{"bufferView", 1}, {"componentType", 5126}, {"count", 4}, {"type", "VEC2"}},
+        {{"bufferView", 2}, {"componentType", 5126}, {"count", 4}, {"type", "VEC4"}},
+        {{"bufferView", 3}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}}}},
+      {"meshes",
+       {{{"primitives", {{{"attributes", {{"POSITION", 0}, {"TEXCOORD_0", 1}}}, {"indices", 3}}}}},
+        {{"primitives",
+          {{{"attributes", {{"POSITION", 0}, {"TEXCOORD_0", 1}, {"TANGENT", 2}}},
+            {"indices", 3}}}}}}},
+      {"nodes", {{{"mesh", 0}}, {{"mesh", 1}, {"scale", {-1, 2, 1}}}}},
+      {"scenes", {{{"nodes", {0, 1}}}}},
+      {"scene", 0}};
+  WriteBytes(dir / "quad.gltf", doc.dump());
+  const Scene s = LoadGltfScene(dir / "quad.gltf");
+  ASSERT_EQ(s.tangents.size(), 8u);
+  ASSERT_EQ(s.tangent_signs.size(), 8u);
+  for (int i = 0; i < 4; ++i) {
+    // Computed: t = dP/du = +y; -dP/dv = -x = w (n x t) = w (z x y) = w (-x), so w = +1.
+    EXPECT_NEAR(s.tangents[i].y, 1.0f, 1e-6f) << i;
+    EXPECT_NEAR(std::fabs(s.tangents[i].x) + std::fabs(s.tangents[i].z), 0.0f, 1e-6f);
+    EXPECT_EQ(s.tangent_signs[i], 1.0f);
+    // Read: (1, 0, 0) through scale (-1, 2, 1) is -x, and the mirror flips w.
+    EXPECT_NEAR(s.tangents[4 + i].x, -1.0f, 1e-6f);
+    EXPECT_EQ(s.tangent_signs[4 + i], -1.0f);
+  }
+}
+
 TEST(GltfLoader, MeshoptCompressedBuffersDecode) {
   testing::TempDir dir;
   const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0.5f};
