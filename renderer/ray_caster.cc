@@ -120,13 +120,18 @@ void AddGeometry(RayCaster::Impl* impl, const std::vector<uint32_t>* indices, un
 
 float Coverage(const scenes::Scene& scene, const scenes::Material& m, scenes::Vec2f uv) {
   if (!m.IsCutout()) return 1.0f;
-  float alpha = m.alpha;
-  if (m.base_color_texture.Valid()) {
-    const scenes::TextureRef& ref = m.base_color_texture;
-    alpha *= scene.textures[ref.texture].Sample(ref.Transform(uv))[3];
+  const auto channel = [&](const scenes::TextureRef& ref, int c) {
+    return ref.Valid() ? scene.textures[ref.texture].Sample(ref.Transform(uv))[c] : 1.0f;
+  };
+  float coverage = 1.0f;
+  if (m.alpha_mode != scenes::AlphaMode::kOpaque) {
+    const float alpha = m.alpha * channel(m.base_color_texture, 3);
+    coverage = m.alpha_mode == scenes::AlphaMode::kMask ? (alpha >= m.alpha_cutoff ? 1.0f : 0.0f)
+                                                        : std::clamp(alpha, 0.0f, 1.0f);
   }
-  if (m.alpha_mode == scenes::AlphaMode::kMask) return alpha >= m.alpha_cutoff ? 1.0f : 0.0f;
-  return std::clamp(alpha, 0.0f, 1.0f);
+  if (m.transmission > 0.0f)
+    coverage *= 1.0f - std::clamp(m.transmission * channel(m.transmission_texture, 0), 0.0f, 1.0f);
+  return coverage;
 }
 
 bool SurfacePresent(const scenes::Scene& scene, const scenes::Material& m, scenes::Vec2f uv,

@@ -1,7 +1,8 @@
 // Ray queries against a scene's triangles through Embree 3 (Wald et al., "Embree: A Kernel
 // Framework for Efficient CPU Ray Tracing", SIGGRAPH 2014). Embree headers stay in the .cc; the
 // device and scene handles are owned here and released in the destructor. Triangles of alpha
-// mask and blend materials (scenes::AlphaMode) go into a second Embree geometry whose filter
+// mask and blend materials (scenes::AlphaMode) and of transmissive ones go into a second Embree
+// geometry whose filter
 // function rejects hits where the surface is absent, so every query (closest hit, shadow ray,
 // camera packet) sees through the holes while opaque triangles pay nothing for it.
 #pragma once
@@ -22,7 +23,8 @@ struct RayHit {
 };
 
 // The expected coverage of material m at texture coordinate uv: 1 for opaque materials, 0 or 1
-// for alpha masks (alpha >= cutoff), alpha for blend (factor x base colour texture alpha).
+// for alpha masks (alpha >= cutoff), alpha for blend (factor x base colour texture alpha), times
+// 1 - transmission (factor x texture R) for KHR_materials_transmission.
 float Coverage(const scenes::Scene& scene, const scenes::Material& m, scenes::Vec2f uv);
 
 // Whether a ray finds the surface of m at uv; u_blend in [0, 1) is the ray's random number for

@@ -1,8 +1,8 @@
 // glTF 2.0 loading (Khronos glTF 2.0 specification; extension specs KHR_lights_punctual,
-// KHR_texture_transform, KHR_materials_emissive_strength, KHR_mesh_quantization,
-// EXT_meshopt_compression). Node transforms compose as M = T * R * S (spec 3.5.3); normals
-// transform by the inverse transpose of M's upper 3x3, and a negative determinant flips the
-// winding. Colour textures are sRGB-decoded (IEC 61966-2-1).
+// KHR_texture_transform, KHR_materials_emissive_strength, KHR_materials_transmission,
+// KHR_mesh_quantization, EXT_meshopt_compression). Node transforms compose as M = T * R * S
+// (spec 3.5.3); normals transform by the inverse transpose of M's upper 3x3, and a negative
+// determinant flips the winding. Colour textures are sRGB-decoded (IEC 61966-2-1).
 #define TINYGLTF_NO_STB_IMAGE
 #define TINYGLTF_NO_STB_IMAGE_WRITE
 #include "scenes/gltf_loader.h"
@@ -31,8 +31,9 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::set<std::string> kSupportedExtensions = {
-    "KHR_lights_punctual",   "KHR_texture_transform",   "KHR_materials_emissive_strength",
-    "KHR_mesh_quantization", "EXT_meshopt_compression", "KHR_meshopt_compression"};
+    "KHR_lights_punctual",       "KHR_texture_transform",   "KHR_materials_emissive_strength",
+    "KHR_mesh_quantization",     "EXT_meshopt_compression", "KHR_meshopt_compression",
+    "KHR_materials_transmission"};
 
 // Decodes an embedded or external image with OpenImageIO into float RGBA (tinygltf calls this
 // for every image; bits = 32 marks our float layout).
@@ -534,6 +535,24 @@ class Builder {
       N[i] = Normalize(N[i]);
   }
 
+  // KHR_materials_transmission: transmissionFactor and transmissionTexture (R, linear).
+  void ReadTransmission(const tinygltf::Material& g, Material* m) {
+    const auto it = g.extensions.find("KHR_materials_transmission");
+    if (it == g.extensions.end()) return;
+    const tinygltf::Value& ext = it->second;
+    if (ext.Has("transmissionFactor"))
+      m->transmission = static_cast<float>(ext.Get("transmissionFactor").GetNumberAsDouble());
+    if (!ext.Has("transmissionTexture")) return;
+    const tinygltf::Value& tex = ext.Get("transmissionTexture");
+    tinygltf::TextureInfo info;
+    info.index = tex.Has("index") ? tex.Get("index").GetNumberAsInt() : -1;
+    info.texCoord = tex.Has("texCoord") ? tex.Get("texCoord").GetNumberAsInt() : 0;
+    if (tex.Has("extensions"))
+      for (const std::string& key : tex.Get("extensions").Keys())
+        info.extensions[key] = tex.Get("extensions").Get(key);
+    m->transmission_texture = TextureSlot(info, false);
+  }
+
   TextureRef TextureSlot(const tinygltf::TextureInfo& info, bool srgb) {
     TextureRef ref;
     if (info.index < 0) return ref;
@@ -635,6 +654,7 @@ class Builder {
       normal.extensions = g.normalTexture.extensions;
       m.normal_texture = TextureSlot(normal, false);
       m.normal_scale = static_cast<float>(g.normalTexture.scale);
+      ReadTransmission(g, &m);
       m.double_sided = g.doubleSided;
       if (pbr.baseColorFactor.size() == 4) m.alpha = static_cast<float>(pbr.baseColorFactor[3]);
       m.alpha_cutoff = static_cast<float>(g.alphaCutoff);

@@ -74,9 +74,10 @@ void Scene::Check() const {
     check_ref(m.metallic_roughness_texture, m);
     check_ref(m.emission_texture, m);
     check_ref(m.normal_texture, m);
+    check_ref(m.transmission_texture, m);
     Ensure(Finite(m.base_color) && Finite(m.emission) && std::isfinite(m.metallic) &&
                std::isfinite(m.roughness) && std::isfinite(m.alpha) &&
-               std::isfinite(m.alpha_cutoff),
+               std::isfinite(m.alpha_cutoff) && std::isfinite(m.transmission),
            where + "material '" + m.name + "' has a non-finite value");
   }
   for (const Texture& t : textures)

@@ -114,9 +114,13 @@ struct Material {
   AlphaMode alpha_mode = AlphaMode::kOpaque;  // glTF alphaMode.
   float alpha = 1.0f;                         // Base colour factor alpha (x texture alpha).
   float alpha_cutoff = 0.5f;                  // kMask threshold (glTF alphaCutoff).
+  // KHR_materials_transmission, as thin untinted glass: rays pass straight through with
+  // probability transmission (factor x texture R), and see an opaque surface otherwise.
+  float transmission = 0.0f;
+  TextureRef transmission_texture;  // R channel (linear) multiplies transmission.
 
-  // Whether rays may pass through the surface (alpha mode mask or blend).
-  bool IsCutout() const { return alpha_mode != AlphaMode::kOpaque; }
+  // Whether rays may pass through the surface (alpha mask or blend, or transmission).
+  bool IsCutout() const { return alpha_mode != AlphaMode::kOpaque || transmission > 0.0f; }
 };
 
 // One triangle: vertex indices into Scene's vertex arrays and a material index.

@@ -1,5 +1,5 @@
-// Alpha modes (glTF alphaMode MASK and BLEND): rays, shadow rays and camera packets see through
-// the holes of cutout materials.
+// Alpha modes (glTF alphaMode MASK and BLEND) and KHR_materials_transmission: rays, shadow rays
+// and camera packets see through the holes of cutout materials.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,7 +31,7 @@ scenes::Scene MaskedQuad(bool wall, scenes::AlphaMode mode) {
     t.texels = {1, 1, 1, 0, 1, 1, 1, 1};
     s.textures.push_back(t);
     s.materials[1].base_color_texture.texture = 0;
-  } else {
+  } else if (mode == scenes::AlphaMode::kBlend) {
     s.materials[1].alpha = 0.25f;
   }
   if (wall) AddQuad(&s, {-4, -4, 2}, {8, 0, 0}, {0, 8, 0}, 0);
@@ -97,6 +97,24 @@ TEST(Alpha, BlendIsPresentWithProbabilityAlpha) {
   const bool first = caster.Intersect({0, 0, 0}, d, 0.0f, 100.0f).hit;
   for (int i = 0; i < 10; ++i)
     ASSERT_EQ(caster.Intersect({0, 0, 0}, d, 0.0f, 100.0f).hit, first);
+}
+
+// KHR_materials_transmission as thin glass: rays pass with probability transmission.
+TEST(Alpha, TransmissionLetsThatFractionThrough) {
+  scenes::Scene s = MaskedQuad(false, scenes::AlphaMode::kOpaque);
+  s.materials[1].transmission = 0.6f;
+  const RayCaster caster(s);
+  int hits = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const float x = -0.9f + 1.8f * (i % 200) / 200.0f, y = -0.9f + 1.8f * (i / 200) / 100.0f;
+    hits += caster.Intersect({0, 0, 0}, scenes::Normalize({x, y, 1.0f}), 0.0f, 100.0f).hit;
+  }
+  EXPECT_NEAR(hits / static_cast<double>(n), 0.4, 0.015);
+  EXPECT_FLOAT_EQ(Coverage(s, s.materials[1], {0.5f, 0.5f}), 0.4f);
+  s.materials[1].transmission = 1.0f;
+  const RayCaster clear(s);
+  EXPECT_FALSE(clear.Intersect({0, 0, 0}, {0, 0, 1}, 0.0f, 100.0f).hit);
 }
 
 }  // namespace

@@ -226,38 +226,47 @@ TEST(GltfLoader, SparseAccessorsReplaceListedElements) {
             std::string::npos);
 }
 
-TEST(GltfLoader, AlphaModesAreRead) {
+TEST(GltfLoader, AlphaModesAndTransmissionAreRead) {
   testing::TempDir dir;
   const std::vector<float> triangle = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   WriteBytes(dir / "t.bin", std::string(reinterpret_cast<const char*>(triangle.data()), 36));
-  nlohmann::json doc = {{"asset", {{"version", "2.0"}}},
-                        {"buffers", {{{"uri", "t.bin"}, {"byteLength", 36}}}},
-                        {"bufferViews", {{{"buffer", 0}, {"byteLength", 36}}}},
-                        {"accessors",
-                         {{{"bufferView", 0},
-                           {"componentType", 5126},
-                           {"count", 3},
-                           {"type", "VEC3"},
-                           {"min", {0, 0, 0}},
-                           {"max", {1, 1, 0}}}}},
-                        {"materials",
-                         {{{"name", "leaf"},
-                           {"alphaMode", "MASK"},
-                           {"alphaCutoff", 0.3},
-                           {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.7}}}}},
-                          {{"name", "glass"}, {"alphaMode", "BLEND"}},
-                          {{"name", "wall"}}}},
-                        {"meshes",
-                         {{{"primitives",
-                            {{{"attributes", {{"POSITION", 0}}}, {"material", 0}},
-                             {{"attributes", {{"POSITION", 0}}}, {"material", 1}},
-                             {{"attributes", {{"POSITION", 0}}}, {"material", 2}}}}}}},
-                        {"nodes", {{{"mesh", 0}}}},
-                        {"scenes", {{{"nodes", {0}}}}},
-                        {"scene", 0}};
+  nlohmann::json doc = {
+      {"asset", {{"version", "2.0"}}},
+      {"buffers", {{{"uri", "t.bin"}, {"byteLength", 36}}}},
+      {"bufferViews", {{{"buffer", 0}, {"byteLength", 36}}}},
+      {"accessors",
+       {{{"bufferView", 0},
+         {"componentType", 5126},
+         {"count", 3},
+         {"type", "VEC3"},
+         {"min", {0, 0, 0}},
+         {"max", {1, 1, 0}}}}},
+      {"extensionsUsed", {"KHR_materials_transmission"}},
+      {"materials",
+       {{{"name", "leaf"},
+         {"alphaMode", "MASK"},
+         {"alphaCutoff", 0.3},
+         {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.7}}}}},
+        {{"name", "glass"}, {"alphaMode", "BLEND"}},
+        {{"name", "wall"}},
+        {{"name", "pane"},
+         {"extensions", {{"KHR_materials_transmission", {{"transmissionFactor", 0.8}}}}}}}},
+      {"meshes",
+       {{{"primitives",
+          {{{"attributes", {{"POSITION", 0}}}, {"material", 0}},
+           {{"attributes", {{"POSITION", 0}}}, {"material", 1}},
+           {{"attributes", {{"POSITION", 0}}}, {"material", 2}},
+           {{"attributes", {{"POSITION", 0}}}, {"material", 3}}}}}}},
+      {"nodes", {{{"mesh", 0}}}},
+      {"scenes", {{{"nodes", {0}}}}},
+      {"scene", 0}};
   WriteBytes(dir / "alpha.gltf", doc.dump());
   const Scene s = LoadGltfScene(dir / "alpha.gltf");
-  ASSERT_EQ(s.materials.size(), 3u);
+  ASSERT_EQ(s.materials.size(), 4u);
+  EXPECT_FLOAT_EQ(s.materials[3].transmission, 0.8f);
+  EXPECT_TRUE(s.materials[3].IsCutout());
+  EXPECT_EQ(s.materials[3].alpha_mode, AlphaMode::kOpaque);
+  EXPECT_TRUE(s.warnings.empty());
   EXPECT_EQ(s.materials[0].alpha_mode, AlphaMode::kMask);
   EXPECT_FLOAT_EQ(s.materials[0].alpha_cutoff, 0.3f);
   EXPECT_FLOAT_EQ(s.materials[0].alpha, 0.7f);
