@@ -54,7 +54,7 @@ class FreeSpace {
   bool Free(const Vector3d& p) const {
     int front = 0;
     for (const Vector3d& d : dirs_) {
-      const RayHit h = caster_.Intersect(F(p), F(d), 0.0f, 1e4f);
+      const RayHit h = caster_.Intersect(F(p), F(d), 0.0f, 1e4f, true);
       if (!h.hit) continue;
       if (h.t < clearance_) return false;
       front += FrontFace(h, d);
@@ -71,7 +71,7 @@ class FreeSpace {
   }
   // Height of the floor below p, or NaN if none.
   double FloorBelow(const Vector3d& p) const {
-    const RayHit h = caster_.Intersect(F(p), {0, -1, 0}, 0.0f, 1e4f);
+    const RayHit h = caster_.Intersect(F(p), {0, -1, 0}, 0.0f, 1e4f, true);
     return h.hit ? p.y() - h.t : std::numeric_limits<double>::quiet_NaN();
   }
 
@@ -83,7 +83,7 @@ class FreeSpace {
     return scenes::Dot(n, F(d)) < 0.0f;
   }
   bool FrontHit(const Vector3d& p, const Vector3d& d) const {
-    const RayHit h = caster_.Intersect(F(p), F(d), 0.0f, 1e4f);
+    const RayHit h = caster_.Intersect(F(p), F(d), 0.0f, 1e4f, true);
     return h.hit && FrontFace(h, d);
   }
 

@@ -60,7 +60,15 @@ float HashToUnit(std::initializer_list<uint32_t> words) {
 
 // Embree filter (intersection and occlusion) of the cutout geometry: invalidates the hits where
 // the surface is absent.
+// The intersection context of a query, with whether cutouts count as solid (Embree passes the
+// context to filter functions; the standard one must come first).
+struct QueryContext {
+  RTCIntersectContext context;
+  bool solid_cutouts = false;
+};
+
 void CutoutFilter(const RTCFilterFunctionNArguments* args) {
+  if (reinterpret_cast<const QueryContext*>(args->context)->solid_cutouts) return;
   const auto* impl = static_cast<const RayCaster::Impl*>(args->geometryUserPtr);
   const scenes::Scene& scene = *impl->source;
   for (unsigned i = 0; i < args->N; ++i) {
@@ -160,9 +168,11 @@ RayCaster::RayCaster(const scenes::Scene& scene) : impl_(std::make_unique<Impl>(
 
 RayCaster::~RayCaster() = default;
 
-RayHit RayCaster::Intersect(scenes::Vec3f o, scenes::Vec3f d, float t_min, float t_max) const {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
+RayHit RayCaster::Intersect(scenes::Vec3f o, scenes::Vec3f d, float t_min, float t_max,
+                            bool solid_cutouts) const {
+  QueryContext query;
+  rtcInitIntersectContext(&query.context);
+  query.solid_cutouts = solid_cutouts;
   RTCRayHit rh;
   rh.ray.org_x = o.x;
   rh.ray.org_y = o.y;
@@ -178,7 +188,7 @@ RayHit RayCaster::Intersect(scenes::Vec3f o, scenes::Vec3f d, float t_min, float
   rh.ray.flags = 0;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(impl_->scene, &context, &rh);
+  rtcIntersect1(impl_->scene, &query.context, &rh);
   RayHit hit;
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
   hit.hit = true;
@@ -193,9 +203,9 @@ void RayCaster::IntersectCoherent(scenes::Vec3f o, const scenes::Vec3f* dirs, in
                                   RayHit* hits) const {
   constexpr int kBatch = 64;
   RTCRayHit batch[kBatch];
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  QueryContext query;
+  rtcInitIntersectContext(&query.context);
+  query.context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   for (int start = 0; start < n; start += kBatch) {
     const int count = std::min(kBatch, n - start);
     for (int i = 0; i < count; ++i) {
@@ -207,7 +217,8 @@ void RayCaster::IntersectCoherent(scenes::Vec3f o, const scenes::Vec3f* dirs, in
       rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
       rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     }
-    rtcIntersect1M(impl_->scene, &context, batch, static_cast<unsigned>(count), sizeof(RTCRayHit));
+    rtcIntersect1M(impl_->scene, &query.context, batch, static_cast<unsigned>(count),
+                   sizeof(RTCRayHit));
     for (int i = 0; i < count; ++i) {
       const RTCRayHit& rh = batch[i];
       RayHit& hit = hits[start + i];
@@ -223,8 +234,8 @@ void RayCaster::IntersectCoherent(scenes::Vec3f o, const scenes::Vec3f* dirs, in
 }
 
 bool RayCaster::Occluded(scenes::Vec3f o, scenes::Vec3f d, float t_min, float t_max) const {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
+  QueryContext query;
+  rtcInitIntersectContext(&query.context);
   RTCRay ray;
   ray.org_x = o.x;
   ray.org_y = o.y;
@@ -238,7 +249,7 @@ bool RayCaster::Occluded(scenes::Vec3f o, scenes::Vec3f d, float t_min, float t_
   ray.mask = 0xFFFFFFFFu;
   ray.id = 0;
   ray.flags = 0;
-  rtcOccluded1(impl_->scene, &context, &ray);
+  rtcOccluded1(impl_->scene, &query.context, &ray);
   return ray.tfar < 0.0f;
 }
 

@@ -41,8 +41,11 @@ class RayCaster {
   RayCaster(const RayCaster&) = delete;
   RayCaster& operator=(const RayCaster&) = delete;
 
-  // Closest hit along origin + t dir, t in (t_min, t_max). dir must be unit length.
-  RayHit Intersect(scenes::Vec3f origin, scenes::Vec3f dir, float t_min, float t_max) const;
+  // Closest hit along origin + t dir, t in (t_min, t_max). dir must be unit length. With
+  // solid_cutouts, alpha-masked, blended and transmissive surfaces count as solid everywhere
+  // (collision queries: a camera path must not pass through a fence or a window pane).
+  RayHit Intersect(scenes::Vec3f origin, scenes::Vec3f dir, float t_min, float t_max,
+                   bool solid_cutouts = false) const;
   // Closest hits of n rays from one origin (a pixel's camera rays), hits[i] for dirs[i], t in
   // (0, inf). Embree traces them as coherent packets, which is faster than n Intersect calls
   // when the directions are close.

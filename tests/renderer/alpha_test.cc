@@ -55,6 +55,8 @@ TEST(Alpha, MaskHolesLetRaysAndShadowRaysThrough) {
   ASSERT_TRUE(hit.hit);
   EXPECT_NEAR(hit.t * solid.z, 1.0f, 1e-5f);
   EXPECT_TRUE(caster.Occluded({0, 0, 0}, solid, 0.0f, 100.0f));
+  // Collision queries treat the holes as solid.
+  EXPECT_TRUE(caster.Intersect({0, 0, 0}, hole, 0.0f, 100.0f, true).hit);
 }
 
 TEST(Alpha, CameraSeesTheWallThroughTheMask) {
