@@ -33,6 +33,27 @@ void WriteBytes(const fs::path& path, const std::string& bytes) {
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
+// A glTF document whose one buffer is the file uri (bin_size bytes), cut into consecutive
+// bufferViews of the given sizes.
+nlohmann::json GltfWithViews(const std::string& uri, size_t bin_size,
+                             const std::vector<size_t>& view_sizes) {
+  nlohmann::json views = nlohmann::json::array();
+  size_t offset = 0;
+  for (size_t size : view_sizes) {
+    views.push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", size}});
+    offset += size;
+  }
+  return {{"asset", {{"version", "2.0"}}},
+          {"buffers", {{{"uri", uri}, {"byteLength", bin_size}}}},
+          {"bufferViews", views}};
+}
+
+// A float VEC3 POSITION accessor of count vertices in bufferView view, with its bounds.
+nlohmann::json PositionAccessor(int view, int count, const std::vector<float>& max) {
+  return {{"bufferView", view}, {"componentType", 5126}, {"count", count},
+          {"type", "VEC3"},     {"min", {0, 0, 0}},      {"max", max}};
+}
+
 TEST(GltfLoader, TinyFixtureHierarchyMaterialsLightsAndWarnings) {
   const Scene s = LoadGltfScene(kFixture);
   ASSERT_EQ(s.triangles.size(), 3u);  // Quad (indexed) + triangle (non-indexed); line skipped.
@@ -173,35 +194,20 @@ TEST(GltfLoader, SparseAccessorsReplaceListedElements) {
                           {"indices", {{"bufferView", index_view}, {"componentType", 5121}}},
                           {"values", {{"bufferView", value_view}}}};
   };
-  nlohmann::json doc = {
-      {"asset", {{"version", "2.0"}}},
-      {"buffers", {{{"uri", "s.bin"}, {"byteLength", bin.size()}}}},
-      {"bufferViews",
-       {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 48}},
-        {{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 12}},
-        {{"buffer", 0}, {"byteOffset", 60}, {"byteLength", 4}},
-        {{"buffer", 0}, {"byteOffset", 64}, {"byteLength", 24}}}},
-      {"accessors",
-       {{{"bufferView", 0},
-         {"componentType", 5126},
-         {"count", 4},
-         {"type", "VEC3"},
-         {"min", {0, 0, 0}},
-         {"max", {2, 3, 0.5}},
-         {"sparse", sparse(2, 3)}},
-        {{"bufferView", 1}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}},
-        {{"componentType", 5126},
-         {"count", 4},
-         {"type", "VEC3"},
-         {"min", {0, 0, 0}},
-         {"max", {2, 3, 0.5}},
-         {"sparse", sparse(2, 3)}}}},
-      {"meshes",
-       {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"indices", 1}}}}},
-        {{"primitives", {{{"attributes", {{"POSITION", 2}}}, {"indices", 1}}}}}}},
-      {"nodes", {{{"mesh", 0}}, {{"mesh", 1}}}},
-      {"scenes", {{{"nodes", {0, 1}}}}},
-      {"scene", 0}};
+  nlohmann::json with_view = PositionAccessor(0, 4, {2, 3, 0.5f}), zeros = with_view;
+  with_view["sparse"] = zeros["sparse"] = sparse(2, 3);
+  zeros.erase("bufferView");
+  nlohmann::json doc = GltfWithViews("s.bin", bin.size(), {48, 12, 4, 24});
+  doc.update({{"accessors",
+               {with_view,
+                {{"bufferView", 1}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}},
+                zeros}},
+              {"meshes",
+               {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"indices", 1}}}}},
+                {{"primitives", {{{"attributes", {{"POSITION", 2}}}, {"indices", 1}}}}}}},
+              {"nodes", {{{"mesh", 0}}, {{"mesh", 1}}}},
+              {"scenes", {{{"nodes", {0, 1}}}}},
+              {"scene", 0}});
   WriteBytes(dir / "sparse.gltf", doc.dump());
   const Scene s = LoadGltfScene(dir / "sparse.gltf");
   ASSERT_EQ(s.positions.size(), 8u);
@@ -294,32 +300,21 @@ TEST(GltfLoader, TangentsAreComputedOrReadAndTransformed) {
     bin.append(reinterpret_cast<const char*>(v->data()), v->size() * 4);
   bin.append(reinterpret_cast<const char*>(idx.data()), 12);
   WriteBytes(dir / "q.bin", bin);
-  nlohmann::json doc = {
-      {"asset", {{"version", "2.0"}}},
-      {"buffers", {{{"uri", "q.bin"}, {"byteLength", bin.size()}}}},
-      {"bufferViews",
-       {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 48}},
-        {{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 32}},
-        {{"buffer", 0}, {"byteOffset", 80}, {"byteLength", 64}},
-        {{"buffer", 0}, {"byteOffset", 144}, {"byteLength", 12}}}},
-      {"accessors",
-       {{{"bufferView", 0},
-         {"componentType", 5126},
-         {"count", 4},
-         {"type", "VEC3"},
-         {"min", {0, 0, 0}},
-         {"max", {1, 1, 0}}},
-        {{"bufferView", 1}, {"componentType", 5126}, {"count", 4}, {"type", "VEC2"}},
-        {{"bufferView", 2}, {"componentType", 5126}, {"count", 4}, {"type", "VEC4"}},
-        {{"bufferView", 3}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}}}},
-      {"meshes",
-       {{{"primitives", {{{"attributes", {{"POSITION", 0}, {"TEXCOORD_0", 1}}}, {"indices", 3}}}}},
-        {{"primitives",
-          {{{"attributes", {{"POSITION", 0}, {"TEXCOORD_0", 1}, {"TANGENT", 2}}},
-            {"indices", 3}}}}}}},
-      {"nodes", {{{"mesh", 0}}, {{"mesh", 1}, {"scale", {-1, 2, 1}}}}},
-      {"scenes", {{{"nodes", {0, 1}}}}},
-      {"scene", 0}};
+  nlohmann::json doc = GltfWithViews("q.bin", bin.size(), {48, 32, 64, 12});
+  doc.update(
+      {{"accessors",
+        {PositionAccessor(0, 4, {1, 1, 0}),
+         {{"bufferView", 1}, {"componentType", 5126}, {"count", 4}, {"type", "VEC2"}},
+         {{"bufferView", 2}, {"componentType", 5126}, {"count", 4}, {"type", "VEC4"}},
+         {{"bufferView", 3}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}}}},
+       {"meshes",
+        {{{"primitives", {{{"attributes", {{"POSITION", 0}, {"TEXCOORD_0", 1}}}, {"indices", 3}}}}},
+         {{"primitives",
+           {{{"attributes", {{"POSITION", 0}, {"TEXCOORD_0", 1}, {"TANGENT", 2}}},
+             {"indices", 3}}}}}}},
+       {"nodes", {{{"mesh", 0}}, {{"mesh", 1}, {"scale", {-1, 2, 1}}}}},
+       {"scenes", {{{"nodes", {0, 1}}}}},
+       {"scene", 0}});
   WriteBytes(dir / "quad.gltf", doc.dump());
   const Scene s = LoadGltfScene(dir / "quad.gltf");
   ASSERT_EQ(s.tangents.size(), 8u);
