@@ -12,15 +12,7 @@ using scenes::Vec2f;
 using scenes::Vec3f;
 using scenes::Wrap;
 
-namespace {
-
-uint32_t Bits(float f) {
-  uint32_t b;
-  std::memcpy(&b, &f, sizeof b);
-  return b;
-}
-
-}  // namespace
+using scenes::FloatBits;
 
 CompactTexture::CompactTexture(const Texture& source) : source_(&source) {
   const size_t n = static_cast<size_t>(std::max(source.width, 0)) * std::max(source.height, 0);
@@ -30,7 +22,7 @@ CompactTexture::CompactTexture(const Texture& source) : source_(&source) {
   for (int c = 0; c < 3; ++c) {
     values[c].resize(n);
     for (size_t i = 0; i < n; ++i)
-      values[c][i] = Bits(source.texels[i * 4 + c]);
+      values[c][i] = FloatBits(source.texels[i * 4 + c]);
     std::sort(values[c].begin(), values[c].end());
     values[c].erase(std::unique(values[c].begin(), values[c].end()), values[c].end());
     if (values[c].size() > 256) return;
@@ -41,7 +33,7 @@ CompactTexture::CompactTexture(const Texture& source) : source_(&source) {
     for (size_t k = 0; k < values[c].size(); ++k)
       std::memcpy(&palette_[c * 256 + k], &values[c][k], sizeof(float));
     for (size_t i = 0; i < n; ++i) {
-      const uint32_t b = Bits(source.texels[i * 4 + c]);
+      const uint32_t b = FloatBits(source.texels[i * 4 + c]);
       codes_[i * 4 + c] = static_cast<uint8_t>(
           std::lower_bound(values[c].begin(), values[c].end(), b) - values[c].begin());
     }

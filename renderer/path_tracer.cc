@@ -241,10 +241,7 @@ class Integrator {
       const Vec3f p = o + d * hit.t;
       const float area2 = lights_.area2[hit.triangle];
       const Vec3f ng_front = lights_.front_normal[hit.triangle];
-      const Vec2f uv = {b0 * scene_.uvs[tri.v[0]].x + hit.b1 * scene_.uvs[tri.v[1]].x +
-                            hit.b2 * scene_.uvs[tri.v[2]].x,
-                        b0 * scene_.uvs[tri.v[0]].y + hit.b1 * scene_.uvs[tri.v[1]].y +
-                            hit.b2 * scene_.uvs[tri.v[2]].y};
+      const Vec2f uv = scene_.Uv(tri, hit.b1, hit.b2);
       // Emission (one-sided unless the material is double-sided).
       const float cos_l = -Dot(d, ng_front);
       if (scenes::MaxComponent(m.emission) > 0.0f && (m.double_sided || cos_l > 0.0f)) {
@@ -401,10 +398,7 @@ class Integrator {
       if (std::fabs(cos_l) < 1e-6f) return {};
       Vec3f le = m.emission;
       if (m.emission_texture.Valid() || m.IsCutout()) {
-        const Vec2f uv = {
-            b0 * scene_.uvs[tri.v[0]].x + b1 * scene_.uvs[tri.v[1]].x + b2 * scene_.uvs[tri.v[2]].x,
-            b0 * scene_.uvs[tri.v[0]].y + b1 * scene_.uvs[tri.v[1]].y +
-                b2 * scene_.uvs[tri.v[2]].y};
+        const Vec2f uv = scene_.Uv(tri, b1, b2);
         if (m.emission_texture.Valid()) le *= TexRgb(lights_.textures, m.emission_texture, uv);
         // A cutout emitter emits where it is present: the expected coverage, as BSDF-sampled
         // rays see it (holes of masks emit nothing).

@@ -4,15 +4,17 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
-#include <cstring>
 #include <initializer_list>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
+#include "renderer/sampler.h"
 
 namespace codedvo::renderer {
+
+using scenes::FloatBits;
 
 struct RayCaster::Impl {
   RTCDevice device = nullptr;
@@ -38,28 +40,15 @@ void ThrowIfError(RTCDevice device, const std::string& what) {
     throw Error("embree: " + what + " failed (error " + std::to_string(e) + ")");
 }
 
-uint32_t FloatBits(float f) {
-  uint32_t b;
-  std::memcpy(&b, &f, sizeof b);
-  return b;
-}
-
 // A uniform number in [0, 1) from the ray and the primitive, for stochastic (blend) alpha: the
 // same ray always makes the same decision, so renders stay deterministic.
 float HashToUnit(std::initializer_list<uint32_t> words) {
-  uint64_t h = 0x9E3779B97F4A7C15ull;
-  for (uint32_t w : words) {
-    h ^= w;
-    h *= 0xff51afd7ed558ccdull;
-    h ^= h >> 33;
-  }
-  h *= 0xc4ceb9fe1a85ec53ull;
-  h ^= h >> 33;
-  return static_cast<float>(h >> 40) * (1.0f / 16777216.0f);
+  uint64_t h = 0;
+  for (uint32_t w : words)
+    h = Mix64(h ^ w);
+  return ToUnitFloat(static_cast<uint32_t>(h >> 32));
 }
 
-// Embree filter (intersection and occlusion) of the cutout geometry: invalidates the hits where
-// the surface is absent.
 // The intersection context of a query, with whether cutouts count as solid (Embree passes the
 // context to filter functions; the standard one must come first).
 struct QueryContext {
@@ -67,6 +56,8 @@ struct QueryContext {
   bool solid_cutouts = false;
 };
 
+// Embree filter (intersection and occlusion) of the cutout geometry: invalidates the hits where
+// the surface is absent.
 void CutoutFilter(const RTCFilterFunctionNArguments* args) {
   if (reinterpret_cast<const QueryContext*>(args->context)->solid_cutouts) return;
   const auto* impl = static_cast<const RayCaster::Impl*>(args->geometryUserPtr);
@@ -75,11 +66,8 @@ void CutoutFilter(const RTCFilterFunctionNArguments* args) {
     if (args->valid[i] != -1) continue;
     const unsigned primitive = RTCHitN_primID(args->hit, args->N, i);
     const scenes::Triangle& tri = scene.triangles[impl->triangles[1][primitive]];
-    const float b1 = RTCHitN_u(args->hit, args->N, i), b2 = RTCHitN_v(args->hit, args->N, i);
-    const float b0 = 1.0f - b1 - b2;
-    const scenes::Vec2f uv = {
-        b0 * scene.uvs[tri.v[0]].x + b1 * scene.uvs[tri.v[1]].x + b2 * scene.uvs[tri.v[2]].x,
-        b0 * scene.uvs[tri.v[0]].y + b1 * scene.uvs[tri.v[1]].y + b2 * scene.uvs[tri.v[2]].y};
+    const scenes::Vec2f uv =
+        scene.Uv(tri, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i));
     const float u_blend = HashToUnit({primitive, FloatBits(RTCRayN_org_x(args->ray, args->N, i)),
                                       FloatBits(RTCRayN_org_y(args->ray, args->N, i)),
                                       FloatBits(RTCRayN_org_z(args->ray, args->N, i)),
@@ -122,6 +110,31 @@ void AddGeometry(RayCaster::Impl* impl, const std::vector<uint32_t>* indices, un
   rtcCommitGeometry(geom);
   rtcAttachGeometryByID(impl->scene, geom, id);
   rtcReleaseGeometry(geom);
+}
+
+// The Embree ray origin + t dir, t in (t_min, t_max).
+RTCRay MakeRay(scenes::Vec3f o, scenes::Vec3f d, float t_min, float t_max) {
+  return {o.x, o.y, o.z, t_min, d.x, d.y, d.z, 0.0f, t_max, 0xFFFFFFFFu, 0u, 0u};
+}
+
+RTCRayHit MakeRayHit(scenes::Vec3f o, scenes::Vec3f d, float t_min, float t_max) {
+  RTCRayHit rh;
+  rh.ray = MakeRay(o, d, t_min, t_max);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  return rh;
+}
+
+// Our hit record of a traced Embree query, with the scene's triangle index.
+RayHit ToHit(const RayCaster::Impl& impl, const RTCRayHit& rh) {
+  RayHit hit;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
+  hit.hit = true;
+  hit.t = rh.ray.tfar;
+  hit.triangle = impl.SceneTriangle(rh.hit.geomID, rh.hit.primID);
+  hit.b1 = rh.hit.u;
+  hit.b2 = rh.hit.v;
+  return hit;
 }
 
 }  // namespace
@@ -173,30 +186,9 @@ RayHit RayCaster::Intersect(scenes::Vec3f o, scenes::Vec3f d, float t_min, float
   QueryContext query;
   rtcInitIntersectContext(&query.context);
   query.solid_cutouts = solid_cutouts;
-  RTCRayHit rh;
-  rh.ray.org_x = o.x;
-  rh.ray.org_y = o.y;
-  rh.ray.org_z = o.z;
-  rh.ray.dir_x = d.x;
-  rh.ray.dir_y = d.y;
-  rh.ray.dir_z = d.z;
-  rh.ray.tnear = t_min;
-  rh.ray.tfar = t_max;
-  rh.ray.time = 0.0f;
-  rh.ray.mask = 0xFFFFFFFFu;
-  rh.ray.id = 0;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  RTCRayHit rh = MakeRayHit(o, d, t_min, t_max);
   rtcIntersect1(impl_->scene, &query.context, &rh);
-  RayHit hit;
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
-  hit.hit = true;
-  hit.t = rh.ray.tfar;
-  hit.triangle = impl_->SceneTriangle(rh.hit.geomID, rh.hit.primID);
-  hit.b1 = rh.hit.u;
-  hit.b2 = rh.hit.v;
-  return hit;
+  return ToHit(*impl_, rh);
 }
 
 void RayCaster::IntersectCoherent(scenes::Vec3f o, const scenes::Vec3f* dirs, int n,
@@ -208,47 +200,19 @@ void RayCaster::IntersectCoherent(scenes::Vec3f o, const scenes::Vec3f* dirs, in
   query.context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   for (int start = 0; start < n; start += kBatch) {
     const int count = std::min(kBatch, n - start);
-    for (int i = 0; i < count; ++i) {
-      RTCRayHit& rh = batch[i];
-      const scenes::Vec3f d = dirs[start + i];
-      rh.ray = {
-          o.x,         o.y, o.z, 0.0f, d.x, d.y, d.z, 0.0f, std::numeric_limits<float>::infinity(),
-          0xFFFFFFFFu, 0u,  0u};
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    }
+    for (int i = 0; i < count; ++i)
+      batch[i] = MakeRayHit(o, dirs[start + i], 0.0f, std::numeric_limits<float>::infinity());
     rtcIntersect1M(impl_->scene, &query.context, batch, static_cast<unsigned>(count),
                    sizeof(RTCRayHit));
-    for (int i = 0; i < count; ++i) {
-      const RTCRayHit& rh = batch[i];
-      RayHit& hit = hits[start + i];
-      hit = RayHit{};
-      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-      hit.hit = true;
-      hit.t = rh.ray.tfar;
-      hit.triangle = impl_->SceneTriangle(rh.hit.geomID, rh.hit.primID);
-      hit.b1 = rh.hit.u;
-      hit.b2 = rh.hit.v;
-    }
+    for (int i = 0; i < count; ++i)
+      hits[start + i] = ToHit(*impl_, batch[i]);
   }
 }
 
 bool RayCaster::Occluded(scenes::Vec3f o, scenes::Vec3f d, float t_min, float t_max) const {
   QueryContext query;
   rtcInitIntersectContext(&query.context);
-  RTCRay ray;
-  ray.org_x = o.x;
-  ray.org_y = o.y;
-  ray.org_z = o.z;
-  ray.dir_x = d.x;
-  ray.dir_y = d.y;
-  ray.dir_z = d.z;
-  ray.tnear = t_min;
-  ray.tfar = t_max;
-  ray.time = 0.0f;
-  ray.mask = 0xFFFFFFFFu;
-  ray.id = 0;
-  ray.flags = 0;
+  RTCRay ray = MakeRay(o, d, t_min, t_max);
   rtcOccluded1(impl_->scene, &query.context, &ray);
   return ray.tfar < 0.0f;
 }

@@ -477,7 +477,7 @@ class Builder {
       }
     }
     const int material = MaterialIndex(prim.material);
-    first_triangle_ = scene_->triangles.size();
+    const size_t first_triangle = scene_->triangles.size();
     for (size_t i = 0; i + 2 < tris.size(); i += 3) {
       Triangle t;
       t.v = {base + tris[i], base + (flip ? tris[i + 2] : tris[i + 1]),
@@ -486,19 +486,19 @@ class Builder {
       scene_->triangles.push_back(t);
     }
     if (!nrm.count) ComputeNormals(base, tris, flip);
-    if (!tan.count) ComputeTangents(base);
+    if (!tan.count) ComputeTangents(base, first_triangle);
   }
 
   // Per-vertex tangents from the texture coordinates (Lengyel, "Computing Tangent Space Basis
   // Vectors for an Arbitrary Mesh", 2001) for a primitive without TANGENT: dP/du accumulated
   // over the vertex's triangles, made orthogonal to the normal; the sign makes the bitangent
-  // follow -dP/dv. The primitive's triangles are the last ones added.
-  void ComputeTangents(uint32_t base) {
+  // follow -dP/dv. The primitive's vertices start at base and its triangles at first_triangle.
+  void ComputeTangents(uint32_t base, size_t first_triangle) {
     const auto& P = scene_->positions;
     const auto& UV = scene_->uvs;
     const size_t n = P.size() - base;
     std::vector<Vec3f> du(n), dv(n);
-    for (size_t k = first_triangle_; k < scene_->triangles.size(); ++k) {
+    for (size_t k = first_triangle; k < scene_->triangles.size(); ++k) {
       const auto& v = scene_->triangles[k].v;
       const Vec3f e1 = P[v[1]] - P[v[0]], e2 = P[v[2]] - P[v[0]];
       const Vec2f t1 = {UV[v[1]].x - UV[v[0]].x, UV[v[1]].y - UV[v[0]].y};
@@ -712,7 +712,6 @@ class Builder {
   std::map<int, int> materials_;
   std::set<std::string> warned_;
   int skipped_ = 0;
-  size_t first_triangle_ = 0;  // First scene triangle of the primitive being added.
 };
 
 }  // namespace

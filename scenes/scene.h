@@ -158,6 +158,12 @@ struct Scene {
   std::vector<Light> lights;
   std::vector<std::string> warnings;  // Loader warnings for the caller to show (not printed).
 
+  // TEXCOORD_0 at the point of t with barycentric weights b1, b2 of vertices 1 and 2.
+  Vec2f Uv(const Triangle& t, float b1, float b2) const {
+    const float b0 = 1.0f - b1 - b2;
+    return {b0 * uvs[t.v[0]].x + b1 * uvs[t.v[1]].x + b2 * uvs[t.v[2]].x,
+            b0 * uvs[t.v[0]].y + b1 * uvs[t.v[1]].y + b2 * uvs[t.v[2]].y};
+  }
   // Throws codedvo::Error if indices, materials or textures are out of range, arrays disagree
   // in size, or a value is not finite.
   void Check() const;

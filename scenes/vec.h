@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace codedvo::scenes {
 
@@ -71,6 +73,13 @@ inline Vec3f Min(Vec3f a, Vec3f b) {
 inline Vec3f Max(Vec3f a, Vec3f b) {
   return {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)};
 }
+// The IEEE-754 bit pattern of f (distinguishes -0 from 0; hashable).
+inline uint32_t FloatBits(float f) {
+  uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  return b;
+}
+
 inline float MaxComponent(Vec3f a) {
   return std::max(a.x, std::max(a.y, a.z));
 }
