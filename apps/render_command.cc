@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
+#include "core/depth_layers.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "core/run_record.h"
@@ -38,15 +39,6 @@ struct RenderFlags {
   bool no_layers = false;
   bool quiet = false;
 };
-
-std::vector<double> Linspace(double lo, double hi, int n) {
-  Ensure(n >= 1 && lo > 0 && hi >= lo,
-         "render: need 0 < --depth-min-m <= --depth-max-m and --depth-count >= 1");
-  std::vector<double> out;
-  for (int i = 0; i < n; ++i)
-    out.push_back(n == 1 ? lo : lo + (hi - lo) * i / (n - 1));
-  return out;
-}
 
 Trajectory LoadTrajectory(const RenderFlags& f, const scenes::Scene& scene,
                           const renderer::PathTracer& tracer) {
@@ -83,8 +75,9 @@ void RunRender(RenderFlags f, const CommandContext& context) {
   f.render.environment = {static_cast<float>(f.environment), static_cast<float>(f.environment),
                           static_cast<float>(f.environment)};
   if (!f.no_layers)
-    f.render.layer_depths_m =
-        f.depths_m.empty() ? Linspace(f.depth_min_m, f.depth_max_m, f.depth_count) : f.depths_m;
+    f.render.layer_depths_m = f.depths_m.empty()
+                                  ? LinspaceDepthsM(f.depth_min_m, f.depth_max_m, f.depth_count)
+                                  : f.depths_m;
   f.camera.Check();
   const renderer::PathTracer tracer(scene, f.render);
   const Trajectory poses = LoadTrajectory(f, scene, tracer);

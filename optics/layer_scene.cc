@@ -25,24 +25,6 @@ std::string InvalidDepthPolicyName(InvalidDepthPolicy policy) {
   }
 }
 
-int NearestLayerInInverseDepth(double depth_m, const std::vector<double>& depths_m) {
-  // Inverse depth decreases with the index; the boundary between samples j and j+1 is the
-  // midpoint of their inverse depths.
-  const double w = 1.0 / depth_m;
-  int lo = 0;
-  int hi = static_cast<int>(depths_m.size()) - 1;
-  while (lo < hi) {
-    const int mid = (lo + hi) / 2;
-    const double boundary = 0.5 * (1.0 / depths_m[mid] + 1.0 / depths_m[mid + 1]);
-    if (w >= boundary) {
-      hi = mid;
-    } else {
-      lo = mid + 1;
-    }
-  }
-  return lo;
-}
-
 std::vector<uint16_t> AssignLayers(const Image& depth_m, const std::vector<double>& depths_m,
                                    InvalidDepthPolicy policy, const std::string& context) {
   Ensure(depth_m.channels == 1, context + ": depth must have one channel");

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/depth_layers.h"  // NearestLayerInInverseDepth: the one layer rule.
 #include "core/image.h"
 
 namespace codedvo::optics {
@@ -26,10 +27,6 @@ enum class InvalidDepthPolicy {
 // "error", "far", "near"; throws naming the value otherwise.
 InvalidDepthPolicy ParseInvalidDepthPolicy(const std::string& name);
 std::string InvalidDepthPolicyName(InvalidDepthPolicy policy);
-
-// Index of the depth sample nearest to depth_m in inverse depth. depths_m is strictly
-// increasing; depths beyond either end map to that end. depth_m must be finite and positive.
-int NearestLayerInInverseDepth(double depth_m, const std::vector<double>& depths_m);
 
 // Layer index per pixel of a one-channel depth map (metres). Invalid values follow policy;
 // with kError the message is "<context>: N invalid depth values (0, negative, NaN or inf) ...".

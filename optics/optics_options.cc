@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/depth_layers.h"
 #include "core/error.h"
 #include "core/json_fields.h"
 
@@ -24,14 +25,7 @@ void EnsurePositive(double value, const std::string& name, const std::string& un
 
 std::vector<double> OpticsOptions::DepthsM() const {
   if (!depths_m.empty()) return depths_m;
-  std::vector<double> depths(static_cast<size_t>(std::max(depth_count, 0)));
-  for (int i = 0; i < depth_count; ++i) {
-    // As numpy.linspace rounds: i * step + start, with the last sample exactly the end point.
-    const double step = depth_count == 1 ? 0.0 : (depth_max_m - depth_min_m) / (depth_count - 1);
-    depths[i] = i * step + depth_min_m;
-  }
-  if (depth_count > 1) depths.back() = depth_max_m;
-  return depths;
+  return LinspaceDepthsM(depth_min_m, depth_max_m, depth_count);
 }
 
 double OpticsOptions::DefocusPhaseRad(double depth_m) const {

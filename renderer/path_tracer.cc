@@ -9,6 +9,7 @@
 #include <xmmintrin.h>
 #endif
 
+#include "core/depth_layers.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "renderer/bsdf.h"
@@ -122,15 +123,6 @@ std::vector<std::string> LayerChannelNames(int layer_count) {
     for (const char* c : {"A.", "R.", "G.", "B."})
       names.push_back(c + std::to_string(k));
   return names;
-}
-
-int NearestLayer(double depth_m, const std::vector<double>& depths_m) {
-  const auto it = std::lower_bound(depths_m.begin(), depths_m.end(), depth_m);
-  if (it == depths_m.begin()) return 0;
-  if (it == depths_m.end()) return static_cast<int>(depths_m.size()) - 1;
-  const int hi = static_cast<int>(it - depths_m.begin());
-  const double inv = 1.0 / depth_m;
-  return (1.0 / depths_m[hi - 1] - inv) < (inv - 1.0 / depths_m[hi]) ? hi - 1 : hi;
 }
 
 PathTracer::PathTracer(const scenes::Scene& scene, const RenderOptions& options)
@@ -464,8 +456,9 @@ class Integrator {
         if (!std::isfinite(l.x) || !std::isfinite(l.y) || !std::isfinite(l.z)) l = {};
         sum += l;
         if (layers) {
-          const int k =
-              hits[i].hit ? NearestLayer(hits[i].t * cam_z[i], opt_.layer_depths_m) : layers - 1;
+          const int k = hits[i].hit
+                            ? NearestLayerInInverseDepth(hits[i].t * cam_z[i], opt_.layer_depths_m)
+                            : layers - 1;
           float* acc = &(*layer_acc)[k * 4];
           acc[0] += 1.0f;
           acc[1] += l.x;

@@ -54,9 +54,6 @@ struct RenderedFrame {
 // EXR channel names of RenderedFrame::layers: "A.0", "R.0", "G.0", "B.0", "A.1", ...
 std::vector<std::string> LayerChannelNames(int layer_count);
 
-// Index of the depth sample nearest to depth_m in inverse depth; beyond the ends, the end.
-int NearestLayer(double depth_m, const std::vector<double>& depths_m);
-
 class RayCaster;
 
 class PathTracer {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/depth_layers.h"
 #include "renderer/compact_texture.h"
 #include "renderer/path_tracer.h"
 #include "scenes/builtin_scenes.h"
@@ -260,12 +261,12 @@ TEST(PathTracer, RmseFallsAboutAsOneOverSqrtSpp) {
 
 TEST(PathTracer, NearestLayerUsesInverseDepth) {
   const std::vector<double> d = {1.0, 2.0, 4.0};
-  EXPECT_EQ(NearestLayer(0.2, d), 0);
-  EXPECT_EQ(NearestLayer(1.3, d), 0);  // 1/1.3 = 0.77: nearer 1.0 than 0.5.
-  EXPECT_EQ(NearestLayer(1.4, d), 1);  // 1/1.4 = 0.71.
-  EXPECT_EQ(NearestLayer(2.6, d), 1);  // 0.385 vs 0.5 / 0.25.
-  EXPECT_EQ(NearestLayer(2.8, d), 2);
-  EXPECT_EQ(NearestLayer(100.0, d), 2);
+  EXPECT_EQ(NearestLayerInInverseDepth(0.2, d), 0);
+  EXPECT_EQ(NearestLayerInInverseDepth(1.3, d), 0);  // 1/1.3 = 0.77: nearer 1.0 than 0.5.
+  EXPECT_EQ(NearestLayerInInverseDepth(1.4, d), 1);  // 1/1.4 = 0.71.
+  EXPECT_EQ(NearestLayerInInverseDepth(2.6, d), 1);  // 0.385 vs 0.5 / 0.25.
+  EXPECT_EQ(NearestLayerInInverseDepth(2.8, d), 2);
+  EXPECT_EQ(NearestLayerInInverseDepth(100.0, d), 2);
 }
 
 // The palette-coded copy of an 8-bit texture samples exactly (bit for bit) like the float

@@ -1,0 +1,53 @@
+#include "core/depth_layers.h"
+
+#include <cmath>
+#include <string>
+
+#include "core/error.h"
+
+namespace codedvo {
+
+std::vector<double> LinspaceDepthsM(double min_m, double max_m, int count) {
+  Ensure(count >= 1, "depth samples: count must be >= 1, got " + std::to_string(count));
+  Ensure(std::isfinite(min_m) && std::isfinite(max_m) && min_m > 0 && max_m >= min_m,
+         "depth samples: need 0 < min <= max, got " + std::to_string(min_m) + " and " +
+             std::to_string(max_m));
+  Ensure(count == 1 || max_m > min_m, "depth samples: min equals max with more than one sample");
+  std::vector<double> depths(static_cast<size_t>(count));
+  const double step = count == 1 ? 0.0 : (max_m - min_m) / (count - 1);
+  for (int i = 0; i < count; ++i)
+    depths[i] = i * step + min_m;
+  if (count > 1) depths.back() = max_m;
+  return depths;
+}
+
+void CheckDepthSamples(const std::vector<double>& depths_m, const char* context) {
+  const std::string where = context;
+  Ensure(!depths_m.empty(), where + ": no depth samples");
+  for (size_t i = 0; i < depths_m.size(); ++i) {
+    Ensure(std::isfinite(depths_m[i]) && depths_m[i] > 0,
+           where + ": depth sample " + std::to_string(i) + " is " + std::to_string(depths_m[i]) +
+               ", not a positive finite number of metres");
+    Ensure(i == 0 || depths_m[i] > depths_m[i - 1],
+           where + ": depth samples must increase strictly (sample " + std::to_string(i) + ")");
+  }
+}
+
+int NearestLayerInInverseDepth(double depth_m, const std::vector<double>& depths_m) {
+  // Inverse depth decreases with the index: binary search for the first boundary at or below w.
+  const double w = 1.0 / depth_m;
+  int lo = 0;
+  int hi = static_cast<int>(depths_m.size()) - 1;
+  while (lo < hi) {
+    const int mid = (lo + hi) / 2;
+    const double boundary = 0.5 * (1.0 / depths_m[mid] + 1.0 / depths_m[mid + 1]);
+    if (w >= boundary) {
+      hi = mid;
+    } else {
+      lo = mid + 1;
+    }
+  }
+  return lo;
+}
+
+}  // namespace codedvo

@@ -1,0 +1,29 @@
+// The depth layers of a PSF bank, shared by the renderer (layers/) and the optics (coding):
+// the depth samples and the rule that assigns a depth to one of them. One implementation, so a
+// pixel lands in the same layer whichever stage assigns it.
+// - Samples: numpy.linspace(min, max, count) as CodedVO's generator builds them
+//   (sample i = i * step + min, the last one exactly max).
+// - Assignment: defocus is linear in inverse depth (PhaseCam3D, Wu et al. 2019, eq. 2), so a
+//   depth goes to the sample nearest in 1/d. The boundary between samples j and j + 1 is the
+//   midpoint of their inverse depths; a depth exactly on it goes to the NEARER sample j.
+//   Depths beyond either end go to that end, never dropped.
+#pragma once
+
+#include <vector>
+
+namespace codedvo {
+
+// numpy.linspace(min_m, max_m, count). Throws codedvo::Error unless 0 < min_m <= max_m and
+// count >= 1 (min_m == max_m only with count == 1).
+std::vector<double> LinspaceDepthsM(double min_m, double max_m, int count);
+
+// Throws codedvo::Error naming the problem unless depths_m is non-empty, finite, positive and
+// strictly increasing. context prefixes the message (a file or a field name).
+void CheckDepthSamples(const std::vector<double>& depths_m, const char* context);
+
+// Index of the sample of depths_m (strictly increasing) nearest to depth_m in inverse depth,
+// ties to the nearer sample. depth_m must be finite and positive (callers handle invalid
+// depth); depths beyond either end map to that end.
+int NearestLayerInInverseDepth(double depth_m, const std::vector<double>& depths_m);
+
+}  // namespace codedvo
