@@ -1,5 +1,5 @@
 // The PSF-bank flags of `codedvo psf` and `codedvo code`: mask inputs, --config and one flag
-// per optics parameter, millimetres and nanometres converted to metres here (DESIGN.md: units
+// per optics parameter, millimetres and nanometres converted to metres here (docs/design.md: units
 // other than SI appear only at the CLI, in the flag's name).
 #include "apps/bank_flags.h"
 

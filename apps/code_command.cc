@@ -24,6 +24,7 @@
 #include "core/progress.h"
 #include "core/rgbd_frames.h"
 #include "core/run_record.h"
+#include "core/sequence_folder.h"
 #include "optics/coded_frame.h"
 
 namespace codedvo::apps {
@@ -89,12 +90,6 @@ void SetPlanning(const std::string& planning, int frames, optics::CodeFrameOptio
       planning == "measure" || (planning == "auto" && frames > kMeasurePlansAbove);
 }
 
-// CodedVO's folder name: Codedphasecam-27Linear / Codedphasecam-27Layered.
-std::string OutputFolderName(int layers, optics::CodingModel model) {
-  return "Codedphasecam-" + std::to_string(layers) +
-         (model == optics::CodingModel::kLayered ? "Layered" : "Linear");
-}
-
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -128,8 +123,8 @@ void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandCon
   const optics::PsfBank bank = ResolveBank(bank_flags);
   optics::CodeFrameFiles files{f.rgb, f.depth, f.layers,
                                fs::path(f.rgb.empty() ? f.layers : f.rgb).stem().string()};
-  files.layers_guard_px = f.guard_px;
-  files.layers_exposure = f.exposure;
+  files.guard_px = f.guard_px;
+  files.exposure = f.exposure;
   Ensure(f.guard_px >= 0 && f.exposure > 0,
          "code: --guard-px must be >= 0 and --exposure positive");
   for (const fs::path& p : {files.rgb, files.depth, files.layers}) {
@@ -151,7 +146,7 @@ void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandCon
                   {"height", height},
                   {"layers", bank.DepthCount()},
                   {"fft_size", simulator.fft_size()},
-                  {"used_layer_stack", !f.layers.empty() && layers_only},
+                  {"input", optics::FrameInputName(optics::ChooseFrameInput(files, options))},
                   {"seconds", SecondsSince(start)}};
   const fs::path record_path = fs::path(f.out).replace_extension(".json");
   WriteRunRecord(record_path, context.command_line, record);
@@ -170,7 +165,8 @@ void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandCont
   const auto start = std::chrono::steady_clock::now();
   const optics::PsfBank bank = ResolveBank(bank_flags);
   const fs::path out_root = f.out_dir.empty() ? fs::path(f.dataset) : fs::path(f.out_dir);
-  const std::string folder_name = OutputFolderName(bank.DepthCount(), options.simulation.model);
+  const std::string folder_name =
+      CodedFolderName(bank.DepthCount(), optics::CodingModelName(options.simulation.model));
   const fs::path folder = out_root / folder_name;
 
   std::vector<const RgbdFrameFiles*> todo;
@@ -182,17 +178,20 @@ void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandCont
   const int total = static_cast<int>(dataset.frames.size());
   const int todo_count = static_cast<int>(todo.size());
   int fft_size = 0;
+  std::string input = "none";  // The folder the coded frames' radiance came from.
   if (!todo.empty()) {
     SetPlanning(f.fft_planning, todo_count, &options);
     const bool use_layers = options.simulation.model == optics::CodingModel::kLayered;
     if (use_layers && layer_stacks > 0) CheckLayerDepths(dataset, bank);
     auto files_of = [&](const RgbdFrameFiles& frame) {
-      return optics::CodeFrameFiles{
-          frame.rgb,  frame.depth,      use_layers ? frame.layers : fs::path(),
-          frame.stem, dataset.guard_px, dataset.exposure};
+      optics::CodeFrameFiles files{frame.rgb, frame.depth, fs::path(), frame.stem,
+                                   dataset.guard_px, dataset.exposure};
+      (use_layers ? files.layers : files.linear) = use_layers ? frame.layers : frame.linear;
+      return files;
     };
     int width = 0, height = 0;
     optics::ReadFrameSize(files_of(*todo[0]), options, &width, &height);
+    input = optics::FrameInputName(optics::ChooseFrameInput(files_of(*todo[0]), options));
     const optics::CodedImageSimulator simulator(bank, width, height, options.simulation);
     fft_size = simulator.fft_size();
     const int threads = ResolveThreadCount(f.threads);
@@ -209,11 +208,9 @@ void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandCont
   }
   const double seconds = SecondsSince(start);
   RunRecord record;
-  record.info["inputs"] = {{"dataset", f.dataset},
-                           {"layout", dataset.layout},
-                           {"frames", total},
-                           {"layer_stacks", layer_stacks},
-                           {"bank", BankInputsJson(bank_flags)}};
+  record.info["inputs"] = {{"dataset", f.dataset}, {"layout", dataset.layout},
+                           {"frames", total},      {"layer_stacks", layer_stacks},
+                           {"radiance", input},    {"bank", BankInputsJson(bank_flags)}};
   record.info["options"] = options.ToJson();
   record.info["options"]["threads"] = ResolveThreadCount(f.threads);
   record.info["options"]["format"] = f.format;

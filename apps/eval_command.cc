@@ -209,7 +209,7 @@ void RunDepth(const DepthFlags& flags, const CommandContext& context) {
   DepthEvalOptions options;
   options.metrics.max_depth_m = flags.max_depth_m;
   options.threads = flags.threads;
-  double default_scale = 5000.0;  // DESIGN.md: our depth/ PNGs and TUM / ICL-NUIM.
+  double default_scale = 5000.0;  // docs/design.md: our depth/ PNGs and TUM / ICL-NUIM.
   std::vector<DepthFilePair> pairs;
   if (IsDatasetRoot(flags.gt)) {
     const EvalDataset dataset =

@@ -7,10 +7,10 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
-#include "core/atomic_file.h"
 #include "core/depth_io.h"
 #include "core/image_io.h"
 #include "core/run_record.h"
+#include "core/sequence_folder.h"
 #include "core/srgb.h"
 #include "core/synthetic_rgbd.h"
 
@@ -29,30 +29,54 @@ Image EncodeSrgb(const Image& linear) {
   return encoded;
 }
 
+nlohmann::json FrameOptionsJson(const SyntheticRgbdOptions& o) {
+  return {{"width", o.width},
+          {"height", o.height},
+          {"seed", o.seed},
+          {"far_depth_m", o.far_depth_m},
+          {"mid_depth_m", o.mid_depth_m},
+          {"near_depth_m", o.near_depth_m},
+          {"slanted_floor", o.slanted_floor}};
+}
+
+// The frame is drawn, not projected; the intrinsics are ICL-NUIM's scaled to its size, so that
+// later stages (odometry, plots) have a camera to work with.
+SequenceCamera ExampleCamera(const SyntheticRgbdOptions& o) {
+  SequenceCamera camera;
+  camera.intrinsics = {o.width,
+                       o.height,
+                       481.2 * o.width / 640.0,
+                       480.0 * o.height / 480.0,
+                       (o.width - 1) / 2.0,
+                       (o.height - 1) / 2.0,
+                       0};
+  camera.frames = 1;
+  camera.version = CodedvoVersion();
+  camera.source = {{"generator", "codedvo example"}, {"frame", FrameOptionsJson(o)}};
+  return camera;
+}
+
 void RunExample(const ExampleFlags& flags, const CommandContext& context) {
   const RgbdFrame frame = MakeSyntheticRgbd(flags.frame);
-  const std::filesystem::path& dir = flags.out_dir;
-  const std::string stem = "000000";
-  WriteImage(dir / "rgb" / (stem + ".png"), EncodeSrgb(frame.rgb_linear));
-  WriteImage(dir / "linear" / (stem + ".exr"), frame.rgb_linear);
-  WriteDepth(dir / "depth" / (stem + ".exr"), frame.depth_m, 1.0);
-  WriteDepth(dir / "depth" / (stem + ".png"), frame.depth_m, 5000.0);
-  WriteTextFileAtomically(dir / "rgb.txt", "# timestamp filename\n0.000000 rgb/" + stem + ".png\n");
-  WriteTextFileAtomically(dir / "depth.txt",
-                          "# timestamp filename\n0.000000 depth/" + stem + ".png\n");
+  const SequenceFolder folder{flags.out_dir};
+  const std::string stem = FrameStem(0);
+  WriteImage(folder.Rgb(stem), EncodeSrgb(frame.rgb_linear));
+  WriteImage(folder.Linear(stem), frame.rgb_linear);
+  WriteDepth(folder.DepthExr(stem), frame.depth_m, 1.0);
+  WriteDepth(folder.DepthPng(stem), frame.depth_m, kSequencePngDepthScale);
+  Trajectory poses;
+  poses.poses.push_back(MakeStampedPose(0.0, Eigen::Isometry3d::Identity()));
+  WriteSequenceIndex(folder.root, poses);
+  WriteSequenceCamera(folder.CameraJson(), ExampleCamera(flags.frame));
   RunRecord record;
   record.info["stage"] = "example";
-  record.info["options"] = {{"width", flags.frame.width},
-                            {"height", flags.frame.height},
-                            {"seed", flags.frame.seed},
-                            {"far_depth_m", flags.frame.far_depth_m},
-                            {"mid_depth_m", flags.frame.mid_depth_m},
-                            {"near_depth_m", flags.frame.near_depth_m},
-                            {"slanted_floor", flags.frame.slanted_floor}};
+  record.info["options"] = FrameOptionsJson(flags.frame);
   record.stats["frames"] = 1;
-  WriteRunRecord(dir / "example.json", context.command_line, record);
-  std::printf("wrote %s (rgb/, linear/, depth/, rgb.txt, depth.txt, example.json)\n",
-              dir.string().c_str());
+  WriteRunRecord(folder.root / "example.json", context.command_line, record);
+  std::printf(
+      "wrote %s (rgb/, linear/, depth/, camera.json, rgb.txt, depth.txt, associations.txt, "
+      "groundtruth.txt, example.json)\n",
+      folder.root.string().c_str());
 }
 
 }  // namespace

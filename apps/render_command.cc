@@ -40,6 +40,22 @@ struct RenderFlags {
   bool quiet = false;
 };
 
+// "i/N" -> (i, N), 0 <= i < N. Throws naming the flag and value otherwise.
+void ParseShard(const std::string& text, int* index, int* count) {
+  const size_t slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    size_t used_i = 0, used_n = 0;
+    *index = std::stoi(text.substr(0, slash), &used_i);
+    *count = std::stoi(text.substr(slash + 1), &used_n);
+    if (used_i != slash || used_n != text.size() - slash - 1) throw std::invalid_argument("junk");
+  } catch (const std::exception&) {
+    throw Error("--shard '" + text + "': expected i/N, e.g. 0/8");
+  }
+  if (*count < 1 || *index < 0 || *index >= *count)
+    throw Error("--shard '" + text + "': need 0 <= i < N");
+}
+
 Trajectory LoadTrajectory(const RenderFlags& f, const scenes::Scene& scene,
                           const renderer::PathTracer& tracer) {
   if (f.trajectory == "builtin:handheld") {
@@ -62,7 +78,7 @@ Trajectory LoadTrajectory(const RenderFlags& f, const scenes::Scene& scene,
 }
 
 void RunRender(RenderFlags f, const CommandContext& context) {
-  renderer::ParseShard(f.shard, &f.sequence.shard_index, &f.sequence.shard_count);
+  ParseShard(f.shard, &f.sequence.shard_index, &f.sequence.shard_count);
   f.sequence.progress = !f.quiet && StderrIsTerminal();
   const scenes::Scene scene = scenes::LoadSceneSource(f.scene, f.scene_options);
   for (const std::string& w : scene.warnings)
@@ -81,17 +97,11 @@ void RunRender(RenderFlags f, const CommandContext& context) {
   f.camera.Check();
   const renderer::PathTracer tracer(scene, f.render);
   const Trajectory poses = LoadTrajectory(f, scene, tracer);
-  nlohmann::json description = {{"scene", f.scene},
+  nlohmann::json description = {{"generator", "codedvo render"},
+                                {"scene", f.scene},
                                 {"scene_seed", f.scene_options.seed},
                                 {"scene_scale", f.scene_options.scale},
-                                {"trajectory", f.trajectory},
-                                {"version", CodedvoVersion()},
-                                {"conventions",
-                                 {{"pose",
-                                   "world_from_cam, camera x right, y down, z forward, "
-                                   "glTF world frame (+Y up), metres"},
-                                  {"depth", "planar z-depth in metres, 0 = no hit"},
-                                  {"channels", "R, G, B = 610, 530, 470 nm"}}}};
+                                {"trajectory", f.trajectory}};
   if (f.trajectory == "builtin:handheld")
     description["trajectory_options"] = {{"seed", f.handheld.seed},
                                          {"fps", f.handheld.fps},
@@ -103,7 +113,7 @@ void RunRender(RenderFlags f, const CommandContext& context) {
   record.info["stage"] = "render";
   record.info["scene"] = f.scene;
   record.info["trajectory"] = f.trajectory;
-  record.info["camera"] = f.camera.ToJson();
+  record.info["camera"] = f.camera.Intrinsics().ToJson();
   record.info["render"] = f.render.ToJson();
   record.info["threads"] = f.render.threads;
   record.info["shard"] = f.shard;

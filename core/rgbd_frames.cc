@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "core/json_fields.h"
+#include "core/sequence_folder.h"
 #include "core/tum_index.h"
 
 namespace codedvo {
@@ -51,16 +51,19 @@ std::map<std::string, fs::path> FilesByStem(const fs::path& dir,
   return by_stem;
 }
 
+fs::path IfExists(const fs::path& path) {
+  return fs::exists(path) ? path : fs::path();
+}
+
 fs::path LayersFor(const fs::path& root, const std::string& stem) {
-  const fs::path layers = root / "layers" / (stem + ".exr");
-  return fs::exists(layers) ? layers : fs::path();
+  return IfExists(SequenceFolder{root}.Layers(stem));
 }
 
 RgbdDataset ListTum(const fs::path& root, const fs::path& associations) {
   RgbdDataset dataset;
   dataset.root = root;
   dataset.layout = "tum";
-  dataset.depth_scale = 5000.0;
+  dataset.depth_scale = kSequencePngDepthScale;  // TUM's convention, which ours follows.
   for (const TumAssociationLine& line : ReadTumAssociations(associations)) {
     RgbdFrameFiles frame;
     frame.rgb = root / line.rgb;
@@ -78,23 +81,11 @@ RgbdDataset ListTum(const fs::path& root, const fs::path& associations) {
   return dataset;
 }
 
-// The fields of camera.json that coding needs; other keys belong to the renderer.
 void ReadCameraJson(const fs::path& path, RgbdDataset* dataset) {
-  const nlohmann::json json = ReadJsonFile(path.string());
-  if (!json.is_object()) ThrowFileError(path, "expected a JSON object");
-  try {
-    if (json.contains("intrinsics") && json["intrinsics"].contains("guard_px"))
-      dataset->guard_px = json["intrinsics"]["guard_px"].get<int>();
-    if (json.contains("exposure")) dataset->exposure = json["exposure"].get<double>();
-    if (json.contains("render") && json["render"].contains("layer_depths_m"))
-      dataset->layer_depths_m = json["render"]["layer_depths_m"].get<std::vector<double>>();
-  } catch (const nlohmann::json::exception& e) {
-    ThrowFileError(
-        path,
-        std::string("bad intrinsics.guard_px, exposure or render.layer_depths_m: ") + e.what());
-  }
-  if (dataset->guard_px < 0) ThrowFileError(path, "intrinsics.guard_px is negative");
-  if (!(dataset->exposure > 0)) ThrowFileError(path, "exposure must be positive");
+  const SequenceCamera camera = ReadSequenceCamera(path);
+  dataset->guard_px = camera.intrinsics.guard_px;
+  dataset->exposure = camera.exposure;
+  dataset->layer_depths_m = camera.layer_depths_m;
 }
 
 }  // namespace
@@ -112,35 +103,38 @@ RgbdDataset ListRgbdFrames(const fs::path& root, double depth_scale_override) {
   RgbdDataset dataset;
   // Our sequence folders carry associations.txt too (for TUM tools), but camera.json and the
   // stem-named folders are the authority there: they hold the guard band and layer depths.
-  if (fs::exists(root / "associations.txt") && !fs::exists(root / "camera.json")) {
-    dataset = ListTum(root, root / "associations.txt");
+  const SequenceFolder folder{root};
+  if (fs::exists(root / kAssociationsFile) && !fs::exists(folder.CameraJson())) {
+    dataset = ListTum(root, root / kAssociationsFile);
   } else {
-    for (const char* sub : {"rgb", "depth"}) {
+    for (const char* sub : {kRgbFolder, kDepthFolder}) {
       if (!fs::is_directory(root / sub)) {
         ThrowFileError(root, std::string("no ") + sub +
                                  "/ folder (and no associations.txt): not an RGB-D dataset");
       }
     }
-    const auto rgb = FilesByStem(root / "rgb", {".png", ".exr", ".npy"});
-    const auto depth = FilesByStem(root / "depth", {".exr", ".npy", ".png"});
+    const auto rgb = FilesByStem(root / kRgbFolder, {".png", ".exr", ".npy"});
+    const auto depth = FilesByStem(root / kDepthFolder, {".exr", ".npy", ".png"});
     dataset.root = root;
     bool png_depth = false;
     for (const auto& [stem, path] : rgb) {
       const auto it = depth.find(stem);
       if (it == depth.end()) {
-        ThrowFileError(root / "depth",
+        ThrowFileError(root / kDepthFolder,
                        "no depth map for frame " + stem + " (" + path.string() + ")");
       }
       png_depth = png_depth || Lower(it->second.extension().string()) == ".png";
-      dataset.frames.push_back({stem, path, it->second, LayersFor(root, stem)});
+      dataset.frames.push_back({stem, path, it->second, LayersFor(root, stem), {}});
     }
     std::sort(
         dataset.frames.begin(), dataset.frames.end(),
         [](const RgbdFrameFiles& a, const RgbdFrameFiles& b) { return StemLess(a.stem, b.stem); });
-    if (fs::exists(root / "camera.json")) {
+    if (fs::exists(folder.CameraJson())) {
       dataset.layout = "sequence";
-      dataset.depth_scale = 5000.0;
-      ReadCameraJson(root / "camera.json", &dataset);
+      dataset.depth_scale = kSequencePngDepthScale;
+      ReadCameraJson(folder.CameraJson(), &dataset);
+      for (RgbdFrameFiles& frame : dataset.frames)
+        frame.linear = IfExists(folder.Linear(frame.stem));
     } else if (png_depth) {
       dataset.layout = "codedvo-nyu";
       dataset.depth_scale = 1000.0;

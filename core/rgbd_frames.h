@@ -1,10 +1,10 @@
 // RGB-D dataset folders: which files make up each frame. Shared by `codedvo code` and the
 // evaluator. Layouts, detected in this order:
-// - "sequence": our sequence folders (camera.json present; see DESIGN.md; their
-//   associations.txt is ignored here): rgb/NNNNNN.png,
-//   depth/NNNNNN.exr (metres) or .png (x 5000), optional layers/NNNNNN.exr. camera.json's
-//   intrinsics.guard_px (layers/ are padded by it on every side), exposure (rgb/ =
-//   sRGB(exposure x linear radiance)) and render.layer_depths_m are read when present.
+// - "sequence": our sequence folders (camera.json present; core/sequence_folder.h owns the
+//   layout; their associations.txt is ignored here): rgb/NNNNNN.png, depth/NNNNNN.exr (metres)
+//   or .png (x 5000), optional linear/NNNNNN.exr and layers/NNNNNN.exr. camera.json's
+//   intrinsics.guard_px (linear/ and layers/ are padded by it on every side), exposure (rgb/ =
+//   sRGB(exposure x linear radiance)) and layer_depths_m are read and checked.
 // - "tum": ICL-NUIM / TUM RGB-D with associations.txt ("t1 path1 t2 path2" per line, '#'
 //   comments). The depth column is the one whose path lies under depth/ (ICL-NUIM lists depth
 //   first, TUM's associate.py rgb first). Depth PNGs are metres x 5000.
@@ -26,6 +26,8 @@ struct RgbdFrameFiles {
   std::filesystem::path rgb;     // Colour image.
   std::filesystem::path depth;   // Depth map.
   std::filesystem::path layers;  // layers/<stem>.exr, or empty if absent.
+  std::filesystem::path linear;  // Sequence folders: linear/<stem>.exr (HDR radiance, padded by
+                                 // guard_px), or empty if absent.
 };
 
 struct RgbdDataset {

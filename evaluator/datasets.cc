@@ -7,7 +7,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image_io.h"
-#include "core/json_fields.h"
+#include "core/sequence_folder.h"
 #include "core/tum_index.h"
 #include "evaluator/association.h"
 
@@ -57,7 +57,7 @@ RgbdDataset AssociateTumIndices(const fs::path& root, std::vector<double>* times
 
 DatasetKind Detect(const fs::path& root) {
   // Our sequence folders carry a TUM associations.txt too; camera.json identifies them.
-  if (fs::is_regular_file(root / "camera.json")) return DatasetKind::kSequence;
+  if (fs::is_regular_file(SequenceFolder{root}.CameraJson())) return DatasetKind::kSequence;
   if (fs::is_regular_file(root / "associations.txt")) {
     const bool depth_first = ReadTumAssociations(root / "associations.txt").front().depth_first;
     return depth_first ? DatasetKind::kIclNuim : DatasetKind::kTum;
@@ -68,19 +68,27 @@ DatasetKind Detect(const fs::path& root) {
   return DatasetKind::kCodedVo;
 }
 
-// camera.json's intrinsics {fx, fy, cx, cy} (pixels), as the renderer writes them. Leaves the
-// dataset without intrinsics when the file has none.
+// camera.json's intrinsics {fx, fy, cx, cy} (pixels), checked by core's reader.
 void ReadSequenceIntrinsics(const fs::path& path, EvalDataset* dataset) {
-  const nlohmann::json json = ReadJsonFile(path.string());
-  if (!json.is_object() || !json.contains("intrinsics")) return;
-  const nlohmann::json& k = json["intrinsics"];
-  try {
-    dataset->intrinsics = {k.at("fx").get<double>(), k.at("fy").get<double>(),
-                           k.at("cx").get<double>(), k.at("cy").get<double>()};
-  } catch (const nlohmann::json::exception& e) {
-    ThrowFileError(path, std::string("intrinsics need numbers fx, fy, cx, cy: ") + e.what());
-  }
+  const CameraIntrinsics k = ReadSequenceCamera(path).intrinsics;
+  dataset->intrinsics = {k.fx, k.fy, k.cx, k.cy};
   dataset->has_intrinsics = true;
+}
+
+// The coded folder to score: the one named, else the first of SequenceFolder::CodedFolders
+// (linear before layered, fewer layers first); empty if there is none.
+fs::path ChooseCodedFolder(const fs::path& root, const std::string& name) {
+  if (!name.empty()) {
+    int layers = 0;
+    std::string model;
+    if (!ParseCodedFolderName(name, &layers, &model))
+      throw Error("coded folder '" + name + "' is not of the form Codedphasecam-<D>Linear or " +
+                  "Codedphasecam-<D>Layered");
+    if (!fs::is_directory(root / name)) ThrowFileError(root / name, "coded folder not found");
+    return root / name;
+  }
+  const std::vector<fs::path> found = SequenceFolder{root}.CodedFolders();
+  return found.empty() ? fs::path() : found.front();
 }
 
 }  // namespace
@@ -91,7 +99,7 @@ DatasetKind ParseDatasetKind(const std::string& name) {
   if (name == "tum") return DatasetKind::kTum;
   if (name == "icl-nuim") return DatasetKind::kIclNuim;
   if (name == "codedvo") return DatasetKind::kCodedVo;
-  throw Error("--dataset: expected auto, sequence, tum, icl-nuim or codedvo, got '" + name + "'");
+  throw Error("dataset kind '" + name + "' is not one of auto, sequence, tum, icl-nuim, codedvo");
 }
 
 std::string DatasetKindName(DatasetKind kind) {
@@ -110,7 +118,8 @@ std::string DatasetKindName(DatasetKind kind) {
   return "auto";
 }
 
-EvalDataset OpenEvalDataset(const fs::path& root, DatasetKind kind) {
+EvalDataset OpenEvalDataset(const fs::path& root, DatasetKind kind,
+                            const std::string& coded_folder) {
   if (!fs::is_directory(root)) ThrowFileError(root, "dataset folder not found");
   EvalDataset dataset;
   dataset.kind = kind == DatasetKind::kAuto ? Detect(root) : kind;
@@ -140,10 +149,10 @@ EvalDataset OpenEvalDataset(const fs::path& root, DatasetKind kind) {
       ThrowFileError(root / "associations.txt", "frame count differs from the folder listing");
     }
   }
+  dataset.coded_folder = ChooseCodedFolder(root, coded_folder);
   for (const RgbdFrameFiles& f : dataset.listing.frames) {
-    fs::path coded = FileForStem(root / "Codedphasecam-27Linear", f.stem);
-    if (coded.empty()) coded = FileForStem(root / "Codedphasecam-27Layered", f.stem);
-    dataset.coded.push_back(coded);
+    dataset.coded.push_back(
+        dataset.coded_folder.empty() ? fs::path() : FileForStem(dataset.coded_folder, f.stem));
   }
   if (tum_like) dataset.listing.depth_scale = 5000.0;
   if (dataset.kind == DatasetKind::kIclNuim) {
@@ -151,10 +160,11 @@ EvalDataset OpenEvalDataset(const fs::path& root, DatasetKind kind) {
     dataset.has_intrinsics = true;
     dataset.intrinsics = IclNuimIntrinsics();
   }
-  if (dataset.kind == DatasetKind::kSequence && fs::is_regular_file(root / "camera.json")) {
-    ReadSequenceIntrinsics(root / "camera.json", &dataset);
+  const SequenceFolder folder{root};
+  if (dataset.kind == DatasetKind::kSequence && fs::is_regular_file(folder.CameraJson())) {
+    ReadSequenceIntrinsics(folder.CameraJson(), &dataset);
   }
-  if (fs::is_regular_file(root / "groundtruth.txt")) dataset.groundtruth = root / "groundtruth.txt";
+  if (fs::is_regular_file(root / kGroundTruthFile)) dataset.groundtruth = root / kGroundTruthFile;
   return dataset;
 }
 

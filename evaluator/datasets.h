@@ -1,5 +1,5 @@
 // Readers for the RGB-D datasets the paper uses, giving one list of frame files per sequence:
-// - our sequence folders (DESIGN.md): rgb/, depth/ (EXR metres or PNG x5000), coded folders,
+// - our sequence folders (docs/design.md): rgb/, depth/ (EXR metres or PNG x5000), coded folders,
 //   rgb.txt (timestamps of the stems), groundtruth.txt;
 // - TUM RGB-D (Sturm et al., IROS 2012): rgb.txt, depth.txt, groundtruth.txt, associations.txt
 //   (rgb first), depth PNG x5000;
@@ -8,7 +8,7 @@
 //   fy = -480. With the PNGs one uses fy = +480, which mirrors the camera's y axis, so the
 //   ground truth must be mirrored too: T' = S T S with S = diag(1, -1, 1) (ReflectIclNuim);
 // - CodedVO / NYU folders (Shah et al., RA-L 2024): rgb/, depth/ (PNG x1000 or Blender EXR),
-//   Codedphasecam-27Linear/, frames ordered by stem.
+//   Codedphasecam-<D><Model>/ (any bank size, either model), frames ordered by stem.
 // Frame listing is core/rgbd_frames.h's (ListRgbdFrames); this file adds timestamps, coded
 // images, ground truth and the ICL-NUIM fixes, and TUM folders that lack associations.txt.
 #pragma once
@@ -26,7 +26,7 @@ namespace codedvo {
 
 enum class DatasetKind { kAuto, kSequence, kTum, kIclNuim, kCodedVo };
 
-// "auto" | "sequence" | "tum" | "icl-nuim" | "codedvo"; throws naming --dataset otherwise.
+// "auto" | "sequence" | "tum" | "icl-nuim" | "codedvo"; throws naming the value otherwise.
 DatasetKind ParseDatasetKind(const std::string& name);
 std::string DatasetKindName(DatasetKind kind);
 
@@ -41,8 +41,10 @@ struct EvalDataset {
   RgbdDataset listing;                       // Frames (rgb, depth by stem) and depth_scale.
   std::vector<double> timestamps_s;          // Per frame: rgb.txt / associations.txt (ICL-NUIM:
                                              // the frame index as stored), else the frame index.
-  std::vector<std::filesystem::path> coded;  // Per frame Codedphasecam-27Linear (or -27Layered)
-                                             // image, empty where absent.
+  std::filesystem::path coded_folder;        // The Codedphasecam-<D><Model>/ folder scored, or
+                                             // empty if the dataset has none.
+  std::vector<std::filesystem::path> coded;  // Per frame: its image in coded_folder, empty where
+                                             // absent.
   std::filesystem::path groundtruth;         // groundtruth.txt, or empty.
   bool reflect_ground_truth = false;         // ICL-NUIM: apply ReflectIclNuim.
   bool has_intrinsics = false;               // Whether intrinsics are known for the dataset.
@@ -54,9 +56,12 @@ struct EvalDataset {
 // intrinsics are read), ICL-NUIM if associations.txt lists depth first, TUM if it
 // lists rgb first or if only rgb.txt and depth.txt exist (then associated as associate.py, max
 // difference 0.02 s), else CodedVO / NYU. Forcing
-// kIclNuim on an rgb-first folder still applies the ICL-NUIM fixes. Throws naming the folder or
-// index file:line for a missing folder, a malformed index, or a listed file that is missing.
-EvalDataset OpenEvalDataset(const std::filesystem::path& root, DatasetKind kind);
+// kIclNuim on an rgb-first folder still applies the ICL-NUIM fixes. coded_folder names the
+// Codedphasecam-<D><Model> folder to use; empty picks the first that exists (linear before
+// layered, fewer layers first). Throws naming the folder or index file:line for a missing
+// folder, a malformed index, a listed file that is missing, or a bad coded_folder.
+EvalDataset OpenEvalDataset(const std::filesystem::path& root, DatasetKind kind,
+                            const std::string& coded_folder = "");
 
 // The ground truth read the ICL-NUIM way: T' = S T S, S = diag(1, -1, 1), on every pose, which is
 // t' = S t and R' = S R S. An involution: applying it twice gives the input back.

@@ -29,6 +29,35 @@ bool ParseLayerChannel(const std::string& name, char* prefix, int* k) {
   return true;
 }
 
+// linear/<stem>.exr cropped by guard_px per side to depth's size. Throws naming the file if it
+// is not a float image, does not fit, or holds negative or non-finite radiance.
+Image ReadLinearRadiance(const std::filesystem::path& path, int guard_px, const Image& depth) {
+  Ensure(guard_px >= 0, path.string() + ": negative guard band");
+  ImageFileInfo info;
+  const Image raw = ReadImage(path, &info);
+  if (!info.floating_point || (raw.channels != 3 && raw.channels != 4))
+    ThrowFileError(path, "expected linear RGB radiance (float EXR, 3 or 4 channels)");
+  if (raw.width != depth.width + 2 * guard_px || raw.height != depth.height + 2 * guard_px) {
+    ThrowFileError(path, "radiance is " + SizeText(raw.width, raw.height) + " but depth is " +
+                             SizeText(depth.width, depth.height) + " (guard band " +
+                             std::to_string(guard_px) + " pixels)");
+  }
+  Image rgb(depth.width, depth.height, 3);
+  for (int y = 0; y < rgb.height; ++y) {
+    for (int x = 0; x < rgb.width; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        const float v = raw.At(x + guard_px, y + guard_px, c);
+        if (!std::isfinite(v) || v < 0)
+          ThrowFileError(path, "radiance at pixel (" + std::to_string(x + guard_px) + ", " +
+                                   std::to_string(y + guard_px) + ") is " + std::to_string(v) +
+                                   ", not finite and >= 0");
+        rgb.At(x, y, c) = v;
+      }
+    }
+  }
+  return rgb;
+}
+
 }  // namespace
 
 Colorspace ParseColorspace(const std::string& name) {
@@ -184,14 +213,29 @@ LayerScene ReadLayerStack(const std::filesystem::path& path, int layer_count) {
                                 std::move(radiance));
 }
 
-bool UsesLayerStack(const CodeFrameFiles& files, const CodeFrameOptions& options) {
-  return !files.layers.empty() && options.simulation.model == CodingModel::kLayered;
+FrameInput ChooseFrameInput(const CodeFrameFiles& files, const CodeFrameOptions& options) {
+  const bool layered = options.simulation.model == CodingModel::kLayered;
+  if (layered && !files.layers.empty()) return FrameInput::kLayers;
+  if (!layered && !files.linear.empty()) return FrameInput::kLinear;
+  return FrameInput::kRgb;
+}
+
+std::string FrameInputName(FrameInput input) {
+  switch (input) {
+    case FrameInput::kLayers:
+      return "layers";
+    case FrameInput::kLinear:
+      return "linear";
+    default:
+      return "rgb";
+  }
 }
 
 LayerScene ReadFrameScene(const CodeFrameFiles& files, const CodeFrameOptions& options,
                           const PsfBank& bank) {
-  if (UsesLayerStack(files, options)) {
-    const int guard = files.layers_guard_px;
+  const FrameInput input = ChooseFrameInput(files, options);
+  if (input == FrameInput::kLayers) {
+    const int guard = files.guard_px;
     Ensure(guard >= 0, files.layers.string() + ": negative guard band");
     LayerScene scene = ReadLayerStack(files.layers, bank.DepthCount());
     if (scene.width() <= 2 * guard || scene.height() <= 2 * guard) {
@@ -210,12 +254,15 @@ LayerScene ReadFrameScene(const CodeFrameFiles& files, const CodeFrameOptions& o
     }
     return scene;
   }
-  Image rgb = ReadLinearRgb(files.rgb, options.colorspace);
   const Image depth = ReadDepth(files.depth, options.depth_scale);
+  const std::filesystem::path& colour = input == FrameInput::kLinear ? files.linear : files.rgb;
+  Image rgb = input == FrameInput::kLinear ? ReadLinearRadiance(files.linear, files.guard_px, depth)
+                                           : ReadLinearRgb(files.rgb, options.colorspace);
   if (!depth.SameSize(rgb)) {
     ThrowFileError(files.depth, "depth is " + SizeText(depth.width, depth.height) +
-                                    " but the RGB image " + files.rgb.string() + " is " +
-                                    SizeText(rgb.width, rgb.height));
+                                    (input == FrameInput::kLinear ? " but the radiance "
+                                                                  : " but the RGB image ") +
+                                    colour.string() + " is " + SizeText(rgb.width, rgb.height));
   }
   std::vector<uint16_t> labels =
       AssignLayers(depth, bank.depths_m, options.invalid_depth, files.depth.string());
@@ -224,8 +271,15 @@ LayerScene ReadFrameScene(const CodeFrameFiles& files, const CodeFrameOptions& o
 
 void ReadFrameSize(const CodeFrameFiles& files, const CodeFrameOptions& options, int* width,
                    int* height) {
-  const Image image = UsesLayerStack(files, options) || files.rgb.empty() ? ReadImage(files.layers)
-                                                                          : ReadImage(files.rgb);
+  const FrameInput input = ChooseFrameInput(files, options);
+  if (input == FrameInput::kLinear) {  // Cropped to depth/'s size.
+    const Image depth = ReadImage(files.depth);
+    *width = depth.width;
+    *height = depth.height;
+    return;
+  }
+  const Image image = input == FrameInput::kLayers || files.rgb.empty() ? ReadImage(files.layers)
+                                                                        : ReadImage(files.rgb);
   *width = image.width;
   *height = image.height;
 }
@@ -256,14 +310,17 @@ void CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
                        SizeText(simulator.width(), simulator.height()));
   }
   Image coded = simulator.Simulate(scene, num_threads);
-  if (UsesLayerStack(files, options)) {  // Exposure as rgb/, then drop the guard band.
-    const int g = files.layers_guard_px;
+  const FrameInput input = ChooseFrameInput(files, options);
+  if (input == FrameInput::kLinear) {  // Exposure as rgb/ (the blur is linear in it).
+    for (float& v : coded.pixels)
+      v = static_cast<float>(files.exposure * v);
+  } else if (input == FrameInput::kLayers) {  // Exposure as rgb/, then drop the guard band.
+    const int g = files.guard_px;
     Image cropped(coded.width - 2 * g, coded.height - 2 * g, 3);
     for (int y = 0; y < cropped.height; ++y)
       for (int x = 0; x < cropped.width; ++x)
         for (int c = 0; c < 3; ++c)
-          cropped.At(x, y, c) =
-              static_cast<float>(files.layers_exposure * coded.At(x + g, y + g, c));
+          cropped.At(x, y, c) = static_cast<float>(files.exposure * coded.At(x + g, y + g, c));
     coded = std::move(cropped);
   }
   AddSensorNoise(options.noise, FrameKey(files.name), &coded);

@@ -52,14 +52,33 @@ struct CodeFrameOptions {
 
 // The input files of one frame.
 struct CodeFrameFiles {
-  std::filesystem::path rgb;     // All-in-focus colour (.png sRGB, .exr / .npy linear).
-  std::filesystem::path depth;   // Metric depth (.exr, .png with depth_scale, .npy).
-  std::filesystem::path layers;  // Optional layer stack; the layered model uses it if set.
-  std::string name;              // Frame name keying the sensor noise (e.g. the stem).
-  int layers_guard_px = 0;       // The layer stack is padded by this many pixels per side;
-                                 // the coded image is cropped back (renderer --guard).
-  double layers_exposure = 1.0;  // Multiplies the layer stack's radiance (rgb/'s exposure).
+  std::filesystem::path rgb;       // All-in-focus colour (.png sRGB, .exr / .npy linear).
+  std::filesystem::path depth;     // Metric depth (.exr, .png with depth_scale, .npy).
+  std::filesystem::path layers;    // Optional layer stack; the layered model uses it if set.
+  std::string name;                // Frame name keying the sensor noise (e.g. the stem).
+  int guard_px = 0;                // layers and linear are padded by this many pixels per side;
+                                   // the coded image is cropped back (renderer guard band).
+  double exposure = 1.0;           // Multiplies the radiance of layers and linear (rgb/'s
+                                   // exposure); the result is clipped only after the blur, as a
+                                   // sensor saturates.
+  std::filesystem::path linear{};  // Optional HDR radiance (sequence folder linear/, padded by
+                                   // guard_px); the linear model uses it instead of rgb if set.
 };
+
+// The radiance a frame is coded from, given its files and the model.
+enum class FrameInput {
+  kRgb,     // rgb + depth: the 8/16-bit image is clipped to [0, 1] before the blur.
+  kLayers,  // layers (layered model): HDR layer radiance x exposure, guard band cropped after.
+  kLinear,  // linear + depth (linear model): HDR radiance x exposure, guard band cropped before
+            // (depth/ is cropped), clipped after the blur.
+};
+
+// Which input CodeFrame uses: kLayers if files.layers is set and the model is layered, kLinear
+// if files.linear is set and the model is linear, else kRgb.
+FrameInput ChooseFrameInput(const CodeFrameFiles& files, const CodeFrameOptions& options);
+
+// "rgb", "layers", "linear": the folder the input comes from, for run records.
+std::string FrameInputName(FrameInput input);
 
 // Reads an RGB image as linear values (see the header comment). Throws naming the file if it is
 // missing, corrupt, not 3/4 channels or holds non-finite values. *was_integer reports whether
@@ -71,17 +90,14 @@ Image ReadLinearRgb(const std::filesystem::path& path, Colorspace colorspace,
 // layer index beyond the bank, or non-finite / out-of-range values.
 LayerScene ReadLayerStack(const std::filesystem::path& path, int layer_count);
 
-// True when the frame is coded from its layer stack: files.layers is set and the model is
-// layered.
-bool UsesLayerStack(const CodeFrameFiles& files, const CodeFrameOptions& options);
-
-// The scene of one frame: the layer stack if UsesLayerStack, else RGB + depth assigned to the
-// bank's depths. Checks that the sizes agree (a stack is the RGB size plus the guard band).
+// The scene of one frame (ChooseFrameInput): the layer stack, or the RGB or HDR radiance with
+// its depth assigned to the bank's depths. Checks that the sizes agree (a stack or linear/ is
+// the depth size plus the guard band). The radiance is not yet scaled by the exposure.
 LayerScene ReadFrameScene(const CodeFrameFiles& files, const CodeFrameOptions& options,
                           const PsfBank& bank);
 
-// Width and height of the frame's scene (the padded stack size for layer stacks), read from its
-// files.
+// Width and height of the frame's scene (the padded size for layer stacks, the cropped size
+// for linear/), read from its files.
 void ReadFrameSize(const CodeFrameFiles& files, const CodeFrameOptions& options, int* width,
                    int* height);
 
@@ -91,7 +107,7 @@ void WriteCodedImage(const std::filesystem::path& path, const Image& linear,
                      const CodeFrameOptions& options);
 
 // Reads, simulates (num_threads within the frame; the simulator is built for the scene size),
-// applies the layer stack's exposure and guard crop, adds noise and writes out.
+// applies the exposure and guard crop of layers / linear inputs, adds noise and writes out.
 void CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
                const CodeFrameFiles& files, const CodeFrameOptions& options,
                const std::filesystem::path& out, int num_threads);

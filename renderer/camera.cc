@@ -16,9 +16,8 @@ void PinholeCamera::Check() const {
   Ensure(guard_px >= 0 && guard_px <= 1024, "camera: guard_px must be in [0, 1024]");
 }
 
-nlohmann::json PinholeCamera::ToJson() const {
-  return {{"width", width}, {"height", height},    {"fx", fx}, {"fy", fy}, {"cx", cx},
-          {"cy", cy},       {"guard_px", guard_px}};
+CameraIntrinsics PinholeCamera::Intrinsics() const {
+  return {width, height, fx, fy, cx, cy, guard_px};
 }
 
 }  // namespace codedvo::renderer

@@ -7,7 +7,7 @@
 // (cx + g, cy + g); the optics crops it away after coding so that blur at the borders is real.
 #pragma once
 
-#include <nlohmann/json.hpp>
+#include "core/sequence_folder.h"
 
 namespace codedvo::renderer {
 
@@ -28,8 +28,8 @@ struct PinholeCamera {
   // Principal point of the rendered (guard-padded) image.
   double RenderCx() const { return cx + guard_px; }
   double RenderCy() const { return cy + guard_px; }
-  // {"width", "height", "fx", "fy", "cx", "cy", "guard_px"}.
-  nlohmann::json ToJson() const;
+  // The intrinsics as camera.json stores them (core/sequence_folder.h).
+  CameraIntrinsics Intrinsics() const;
 };
 
 }  // namespace codedvo::renderer

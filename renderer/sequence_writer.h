@@ -1,6 +1,6 @@
-// Sequence folders (see /work/shared/DESIGN.md and renderer/README.md): renders the frames of
-// one shard of a trajectory and writes every file atomically (temp + rename), so a killed run
-// loses at most the frames in flight and --resume skips the complete ones. A frame is complete
+// Sequence folders (core/sequence_folder.h, docs/design.md and renderer/README.md): renders the
+// frames of one shard of a trajectory and writes every file atomically (temp + rename), so a killed
+// run loses at most the frames in flight and --resume skips the complete ones. A frame is complete
 // when all of its files exist; rgb/NNNNNN.png is written last.
 #pragma once
 
@@ -37,18 +37,12 @@ struct SequenceStats {
   uint64_t rays = 0;     // Rays traced.
 };
 
-// "i/N" -> (i, N), 0 <= i < N. Throws naming the value otherwise.
-void ParseShard(const std::string& text, int* index, int* count);
-
-// Zero-padded 6-digit frame stem, e.g. 42 -> "000042".
-std::string FrameStem(int index);
-
-// Writes the index files (groundtruth.txt, rgb.txt, depth.txt, associations.txt) and
-// camera.json for all frames of poses, then renders this shard's frames. description holds the
-// scene, trajectory and version fields of camera.json. If camera.json already exists with other
-// contents, throws (a folder holds one sequence). Returns the figures for the run record.
+// Writes the index files and camera.json (core/sequence_folder.h) for all frames of poses, then
+// renders this shard's frames. source describes how the frames are made (scene, trajectory; the
+// render options are added) and goes into camera.json's source. If camera.json already exists
+// with other contents, throws (a folder holds one sequence). Returns the run record's figures.
 SequenceStats RenderSequence(const PathTracer& tracer, const PinholeCamera& camera,
                              const Trajectory& poses, const SequenceOptions& options,
-                             const nlohmann::json& description);
+                             const nlohmann::json& source);
 
 }  // namespace codedvo::renderer

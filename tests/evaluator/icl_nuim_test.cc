@@ -140,7 +140,7 @@ TEST(Datasets, SequenceFolderWithCameraJsonAndAssociations) {
   WriteTextFileAtomically(dir / "seq/associations.txt", associations);
   WriteTextFileAtomically(dir / "seq/camera.json",
                           R"({"intrinsics": {"width": 2, "height": 2, "fx": 481.2, "fy": 480,
-                               "cx": 319.5, "cy": 239.5, "guard_px": 0}})");
+                               "cx": 319.5, "cy": 239.5, "guard_px": 0}, "frames": 3})");
   const EvalDataset seq = OpenEvalDataset(dir / "seq", DatasetKind::kAuto);
   EXPECT_EQ(seq.kind, DatasetKind::kSequence);
   EXPECT_EQ(seq.listing.layout, "sequence");
@@ -152,7 +152,9 @@ TEST(Datasets, SequenceFolderWithCameraJsonAndAssociations) {
   EXPECT_EQ(seq.intrinsics.cy, 239.5);
   EXPECT_FALSE(seq.reflect_ground_truth);
   // Intrinsics that are not numbers are an error naming camera.json.
-  WriteTextFileAtomically(dir / "seq/camera.json", R"({"intrinsics": {"fx": "wide"}})");
+  WriteTextFileAtomically(dir / "seq/camera.json",
+                          R"({"intrinsics": {"width": 2, "height": 2, "fx": "wide", "fy": 480,
+                               "cx": 0.5, "cy": 0.5}, "frames": 3})");
   try {
     OpenEvalDataset(dir / "seq", DatasetKind::kAuto);
     FAIL();
@@ -175,6 +177,30 @@ TEST(Datasets, CodedVoFolderWithCodedImages) {
   ASSERT_EQ(nyu.coded.size(), 2u);
   EXPECT_EQ(nyu.coded[1].filename(), "000002.png");
   EXPECT_EQ(nyu.timestamps_s[1], 1.0);
+}
+
+// Coded folders of any bank size and either model are found (once only -27Linear and
+// -27Layered were), linear first; a named folder wins.
+TEST(Datasets, FindsCodedFoldersOfAnyBank) {
+  testing::TempDir dir;
+  for (const char* stem : {"000001", "000002"}) {
+    WriteImage(dir / "nyu/rgb" / (std::string(stem) + ".png"), Image(2, 2, 3, 0.5f));
+    WriteDepth(dir / "nyu/depth" / (std::string(stem) + ".png"), Image(2, 2, 1, 2.0f), 1000.0);
+    WriteImage(dir / "nyu/Codedphasecam-33Layered" / (std::string(stem) + ".png"),
+               Image(2, 2, 3, 0.4f));
+  }
+  EvalDataset nyu = OpenEvalDataset(dir / "nyu", DatasetKind::kAuto);
+  EXPECT_EQ(nyu.coded_folder.filename(), "Codedphasecam-33Layered");
+  ASSERT_EQ(nyu.coded.size(), 2u);
+  EXPECT_EQ(nyu.coded[0], dir / "nyu/Codedphasecam-33Layered/000001.png");
+  WriteImage(dir / "nyu/Codedphasecam-9Linear/000002.png", Image(2, 2, 3, 0.4f));
+  nyu = OpenEvalDataset(dir / "nyu", DatasetKind::kAuto);
+  EXPECT_EQ(nyu.coded_folder.filename(), "Codedphasecam-9Linear");
+  EXPECT_TRUE(nyu.coded[0].empty());
+  nyu = OpenEvalDataset(dir / "nyu", DatasetKind::kAuto, "Codedphasecam-33Layered");
+  EXPECT_EQ(nyu.coded[1].filename(), "000002.png");
+  EXPECT_THROW(OpenEvalDataset(dir / "nyu", DatasetKind::kAuto, "Codedphasecam-5Linear"), Error);
+  EXPECT_THROW(OpenEvalDataset(dir / "nyu", DatasetKind::kAuto, "coded"), Error);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -15,12 +16,14 @@
 #include "core/image_io.h"
 #include "core/json_fields.h"
 #include "core/npy.h"
+#include "core/sequence_folder.h"
 #include "core/srgb.h"
 #include "optics/coded_frame.h"
 #include "optics/optics_options.h"
 #include "optics/psf_bank_io.h"
 #include "tests/core/test_dir.h"
 #include "tests/optics/coded_test_util.h"
+#include "tests/optics/optics_test_util.h"
 #include "tests/test_util.h"
 
 namespace codedvo {
@@ -162,10 +165,12 @@ TEST_F(CodeCli, BatchExrDepthLayoutAndOutDir) {
 TEST_F(CodeCli, BatchSequenceFolderUsesLayerStacks) {
   const fs::path data = MakeRgbdFolder(dir_ / "seq", {"000000", "000001"}, ".exr", 1);
   const int g = 2;
-  nlohmann::json camera = {{"intrinsics", {{"guard_px", g}}},
-                           {"exposure", 2.0},
-                           {"render", {{"layer_depths_m", optics::OpticsOptions().DepthsM()}}}};
-  WriteText(data / "camera.json", camera.dump());
+  SequenceCamera camera;
+  camera.intrinsics = {kW, kH, 20.0, 20.0, (kW - 1) / 2.0, (kH - 1) / 2.0, g};
+  camera.exposure = 2.0;
+  camera.layer_depths_m = optics::OpticsOptions().DepthsM();
+  camera.frames = 2;
+  WriteText(data / "camera.json", camera.ToJson().dump());
   // The renderer writes a TUM index too; camera.json must still win (guard band, layers/).
   WriteText(data / "associations.txt",
             "0 rgb/000000.png 0 depth/000000.png\n1 rgb/000001.png 1 depth/000001.png\n");
@@ -201,16 +206,16 @@ TEST_F(CodeCli, BatchSequenceFolderUsesLayerStacks) {
   ASSERT_EQ(RunCli("code --dataset " + data.string() + Bank()).status, 0);
   EXPECT_NE(ReadImage(data / "Codedphasecam-27Linear" / "000001.png").pixels, coded.pixels);
   // Layers rendered for other depths than the bank's: an error naming camera.json.
-  camera["render"]["layer_depths_m"] = {0.5, 1.0, 2.0};
-  WriteText(data / "camera.json", camera.dump());
+  camera.layer_depths_m = {0.5, 1.0, 2.0};
+  WriteText(data / "camera.json", camera.ToJson().dump());
   r = RunCli("code --dataset " + data.string() + " --model layered --overwrite" + Bank());
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("camera.json: layers/ were rendered for 3 depths"), std::string::npos)
       << r.output;
   // A guard band that does not match the stack's size: an error naming the stack.
-  camera["render"]["layer_depths_m"] = optics::OpticsOptions().DepthsM();
-  camera["intrinsics"]["guard_px"] = 1;
-  WriteText(data / "camera.json", camera.dump());
+  camera.layer_depths_m = optics::OpticsOptions().DepthsM();
+  camera.intrinsics.guard_px = 1;
+  WriteText(data / "camera.json", camera.ToJson().dump());
   r = RunCli("code --dataset " + data.string() + " --model layered --overwrite" + Bank());
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find(".exr: layer stack is 28x24 but the RGB image"), std::string::npos)
@@ -332,6 +337,86 @@ TEST_F(CodeCli, BadInputNamesTheFileAndWritesNothing) {
   WriteDepth(data / "depth" / "3.exr", bad, 1);
   ExpectFailure("code --dataset " + data.string() + " --threads 1" + Bank(), {"3.exr", "invalid"},
                 data / "Codedphasecam-27Linear" / "3.png");
+}
+
+// Pixels whose three channels are all at or above 250/255 (a saturated sensor).
+std::vector<char> SaturatedMask(const Image& image) {
+  std::vector<char> mask(image.PixelCount());
+  for (size_t p = 0; p < mask.size(); ++p)
+    mask[p] = image.pixels[3 * p] >= 250 / 255.0f && image.pixels[3 * p + 1] >= 250 / 255.0f &&
+              image.pixels[3 * p + 2] >= 250 / 255.0f;
+  return mask;
+}
+
+// Pixels of a that are more than radius pixels (Chebyshev) from every pixel of b.
+int FarFrom(const std::vector<char>& a, const std::vector<char>& b, int width, int radius) {
+  const int height = static_cast<int>(a.size()) / width;
+  int far = 0;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      if (!a[y * width + x]) continue;
+      bool near = false;
+      for (int v = std::max(0, y - radius); v <= std::min(height - 1, y + radius) && !near; ++v)
+        for (int u = std::max(0, x - radius); u <= std::min(width - 1, x + radius) && !near; ++u)
+          near = b[v * width + u];
+      far += !near;
+    }
+  }
+  return far;
+}
+
+// Both models code the same scene radiance: in a rendered frame that looks at the livingroom's
+// window (sky radiance 3 to 4, beyond the sensor's 1), the linear model codes linear/ x exposure
+// and clips after the blur, as the layered model does with layers/, so both saturate the same
+// area to within 2 pixels. Coding the already clipped rgb/ (what the linear model did before)
+// loses most of the saturated area, which shows that the check can fail.
+TEST_F(CodeCli, BothModelsSaturateTheSameWindow) {
+  const fs::path seq = dir_ / "window";
+  WriteText(dir_ / "pose.txt", "0 0 1.5 0 0 0 1 0\n");  // At 1.5 m, facing +z (the window).
+  const CliResult render =
+      RunCli("render --scene builtin:livingroom --trajectory " + (dir_ / "pose.txt").string() +
+             " --spp 8 --width 80 --height 60 --fx 60 --fy 60 --cx 39.5 --cy 29.5 --guard 12"
+             " --threads 2 --quiet --out " +
+             seq.string());
+  ASSERT_EQ(render.status, 0) << render.output;
+  const std::string bank =
+      " --bank " + testing::ReferencePath("codedvo/phasecam-psfs-27.npy") + " --quiet";
+  ASSERT_EQ(RunCli("code --dataset " + seq.string() + bank).status, 0);
+  ASSERT_EQ(RunCli("code --dataset " + seq.string() + " --model layered" + bank).status, 0);
+  EXPECT_EQ(ReadRecord(seq / "Codedphasecam-27Linear.json")["info"]["inputs"]["radiance"],
+            "linear");
+  EXPECT_EQ(ReadRecord(seq / "Codedphasecam-27Layered.json")["info"]["inputs"]["radiance"],
+            "layers");
+  const std::vector<char> linear =
+      SaturatedMask(ReadImage(seq / "Codedphasecam-27Linear/000000.png"));
+  const std::vector<char> layered =
+      SaturatedMask(ReadImage(seq / "Codedphasecam-27Layered/000000.png"));
+  const int area = static_cast<int>(std::count(layered.begin(), layered.end(), 1));
+  ASSERT_GT(area, 100) << "the frame should see the window";
+  EXPECT_EQ(FarFrom(linear, layered, 80, 2), 0);
+  EXPECT_EQ(FarFrom(layered, linear, 80, 2), 0);
+  // Without linear/ the linear model falls back to the clipped rgb/.
+  fs::remove_all(seq / "linear");
+  ASSERT_EQ(RunCli("code --dataset " + seq.string() + " --overwrite" + bank).status, 0);
+  const std::vector<char> clipped =
+      SaturatedMask(ReadImage(seq / "Codedphasecam-27Linear/000000.png"));
+  EXPECT_GT(FarFrom(layered, clipped, 80, 2), area / 10);
+}
+
+// `codedvo example` writes a sequence folder: camera.json (read back by core) and the TUM index,
+// so `code --dataset` detects it as one.
+TEST_F(CodeCli, ExampleWritesASequenceFolder) {
+  const fs::path seq = dir_ / "example";
+  ASSERT_EQ(RunCli("example --out " + seq.string() + " --width 48 --height 32").status, 0);
+  const SequenceCamera camera = ReadSequenceCamera(seq / "camera.json");
+  EXPECT_EQ(camera.intrinsics.width, 48);
+  EXPECT_EQ(camera.frames, 1);
+  EXPECT_TRUE(fs::exists(seq / "associations.txt"));
+  EXPECT_TRUE(fs::exists(seq / "groundtruth.txt"));
+  const CliResult r = RunCli("code --dataset " + seq.string() + Bank());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(ReadRecord(seq / "Codedphasecam-27Linear.json")["info"]["inputs"]["layout"],
+            "sequence");
 }
 
 }  // namespace

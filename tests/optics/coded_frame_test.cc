@@ -12,6 +12,7 @@
 #include "optics/sensor_noise.h"
 #include "tests/core/test_dir.h"
 #include "tests/optics/coded_test_util.h"
+#include "tests/test_util.h"
 
 namespace codedvo::optics {
 namespace {
@@ -77,6 +78,50 @@ TEST(CodeFrame, MismatchedSizesNameTheFile) {
               std::string::npos)
         << e.what();
   }
+}
+
+// linear/NNNNNN.exr (HDR, padded by the guard band): the linear model codes it cropped to the
+// depth's size, scales by the exposure and clips only in the 8-bit output; the layered model
+// and a frame without linear/ keep rgb/.
+TEST(CodeFrame, LinearModelCodesHdrRadianceTimesExposure) {
+  testing::TempDir dir;
+  const int g = 2;
+  Image radiance(8 + 2 * g, 4 + 2 * g, 3, 0.1f);
+  radiance.At(g + 5, g + 1, 0) = 6.0f;  // Brighter than the sensor's 1.
+  WriteImage(dir / "linear.exr", radiance);
+  WriteColumns(dir / "rgb.png", dir / "depth.png");
+  CodeFrameFiles files{dir / "rgb.png", dir / "depth.png", {}, "f", g, 0.5};
+  files.linear = dir / "linear.exr";
+  CodeFrameOptions options;
+  EXPECT_EQ(ChooseFrameInput(files, options), FrameInput::kLinear);
+  const LayerScene scene = ReadFrameScene(files, options, TwoTapBank());
+  ASSERT_EQ(scene.width(), 8);
+  EXPECT_FLOAT_EQ(scene.SharedRadiance()[(1 * 8 + 5) * 3], 6.0f);
+  const PsfBank bank = TwoTapBank();
+  const CodedImageSimulator sim(bank, 8, 4, options.simulation);
+  CodeFrame(sim, bank, files, options, dir / "c.exr", 1);
+  const Image coded = ReadImage(dir / "c.exr");
+  // Not clipped before the blur: 6 stays 6, its neighbours 0.1, and the exposure is 0.5.
+  EXPECT_NEAR(coded.At(5, 1, 0), 0.5 * (6.0 * kStay + 0.1 * (1 - kStay)), 1e-5);
+  EXPECT_NEAR(coded.At(6, 1, 0), 0.5 * (6.0 * (1 - kStay) + 0.1 * kStay), 1e-5);
+  EXPECT_NEAR(coded.At(2, 2, 1), 0.5 * 0.1, 1e-6);
+  options.simulation.model = CodingModel::kLayered;
+  EXPECT_EQ(ChooseFrameInput(files, options), FrameInput::kRgb);
+  // A radiance image that is not the depth size plus the guard band names the file.
+  files.guard_px = 1;
+  options.simulation.model = CodingModel::kLinear;
+  EXPECT_NE(testing::ErrorOf([&] {
+              ReadFrameScene(files, options, bank);
+            }).find("linear.exr: radiance is 12x8 but depth is 8x4 (guard band 1 pixels)"),
+            std::string::npos);
+  files.guard_px = 0;
+  Image small(8, 4, 3, 0.1f);
+  small.At(3, 2, 1) = std::nanf("");
+  WriteImage(dir / "linear.exr", small);
+  EXPECT_NE(testing::ErrorOf([&] {
+              ReadFrameScene(files, options, bank);
+            }).find("linear.exr: radiance at pixel (3, 2) is nan"),
+            std::string::npos);
 }
 
 // layers/NNNNNN.exr: A.k coverage and R.k G.k B.k radiance per bank layer.

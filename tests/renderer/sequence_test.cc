@@ -127,7 +127,9 @@ TEST(Sequence, WritesTheFolderLayoutAndIndexFiles) {
                 1.0, 1e-6);
   const nlohmann::json cam = ReadJsonFile((dir / "camera.json").string());
   EXPECT_EQ(cam["intrinsics"]["fx"], 12.0);
-  EXPECT_EQ(cam["scene"], "builtin:corridor");
+  EXPECT_EQ(cam["source"]["scene"], "builtin:corridor");
+  EXPECT_EQ(cam["frames"], 3);
+  EXPECT_EQ(cam["layer_depths_m"].size(), 4u);
   // A second, different run into the same folder is refused.
   f.render.spp = 4;
   const PathTracer other(f.scene, f.render);
@@ -162,12 +164,6 @@ TEST(Sequence, ShardsPartitionFramesAndResumeSkipsCompleteOnes) {
   EXPECT_EQ(st.rendered, 1);
   // Frame 1 re-rendered by another shard layout has the same pixels: shards merge by construction.
   EXPECT_EQ(ReadImage(dir / "linear/000001.exr").pixels, frame1);
-  int index, count;
-  ParseShard("3/8", &index, &count);
-  EXPECT_EQ(index, 3);
-  EXPECT_EQ(count, 8);
-  EXPECT_THROW(ParseShard("8/8", &index, &count), Error);
-  EXPECT_THROW(ParseShard("1-2", &index, &count), Error);
 }
 
 TEST(Sequence, GuardBandPadsLinearAndLayersAndCropsRgbAndDepth) {
@@ -224,6 +220,16 @@ TEST(RenderCli, BadTrajectoryAndBadSceneGiveClearErrorsAndNoOutput) {
                    dir / "log3"),
             0);
   EXPECT_NE(ReadTextFile(dir / "log3").find("builtin:handheld"), std::string::npos);
+  // --shard is parsed by the CLI: i/N with 0 <= i < N.
+  for (const char* shard : {"8/8", "1-2", "1/2x"}) {
+    EXPECT_NE(RunCli("render --scene builtin:corridor --trajectory builtin:handheld" + common +
+                         " --shard " + shard + " --out " + (dir / "seq4").string(),
+                     dir / "log5"),
+              0);
+    EXPECT_NE(ReadTextFile(dir / "log5").find(std::string("--shard '") + shard + "'"),
+              std::string::npos)
+        << ReadTextFile(dir / "log5");
+  }
   // And a good run writes the run record.
   EXPECT_EQ(RunCli("render --scene builtin:corridor --trajectory builtin:handheld" + common +
                        " --out " + (dir / "ok").string(),

@@ -1,0 +1,152 @@
+#include "core/sequence_folder.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/rgbd_frames.h"
+#include "tests/core/test_dir.h"
+
+namespace codedvo {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string MessageOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+SequenceCamera SmallCamera() {
+  SequenceCamera camera;
+  camera.intrinsics = {8, 6, 10.0, 10.0, 3.5, 2.5, 2};
+  camera.exposure = 1.5;
+  camera.layer_depths_m = {0.5, 1.0, 2.0};
+  camera.frames = 4;
+  camera.fps = 30.0;
+  camera.version = "test";
+  camera.source = {{"scene", "builtin:corridor"}};
+  return camera;
+}
+
+TEST(SequenceFolder, NamesEveryFile) {
+  const SequenceFolder folder{"seq"};
+  EXPECT_EQ(FrameStem(42), "000042");
+  EXPECT_THROW(FrameStem(-1), Error);
+  EXPECT_EQ(folder.Rgb("000001"), fs::path("seq/rgb/000001.png"));
+  EXPECT_EQ(folder.Linear("000001"), fs::path("seq/linear/000001.exr"));
+  EXPECT_EQ(folder.DepthExr("000001"), fs::path("seq/depth/000001.exr"));
+  EXPECT_EQ(folder.DepthPng("000001"), fs::path("seq/depth/000001.png"));
+  EXPECT_EQ(folder.Layers("000001"), fs::path("seq/layers/000001.exr"));
+  EXPECT_EQ(folder.CodedFolder(27, "linear"), fs::path("seq/Codedphasecam-27Linear"));
+  EXPECT_EQ(folder.CodedFolder(33, "layered"), fs::path("seq/Codedphasecam-33Layered"));
+  EXPECT_EQ(folder.PredDepthFolder("unet-a1"), fs::path("seq/pred_depth_unet-a1"));
+  EXPECT_EQ(folder.TrajectoryFile("orb"), fs::path("seq/trajectories/orb.txt"));
+  EXPECT_THROW(folder.CodedFolder(27, "nonlinear"), Error);
+  EXPECT_THROW(PredDepthFolderName("../x"), Error);
+  EXPECT_THROW(PredDepthFolderName(""), Error);
+}
+
+TEST(SequenceFolder, ParsesCodedFolderNamesOfAnyBank) {
+  int layers = 0;
+  std::string model;
+  ASSERT_TRUE(ParseCodedFolderName("Codedphasecam-33Layered", &layers, &model));
+  EXPECT_EQ(layers, 33);
+  EXPECT_EQ(model, "layered");
+  ASSERT_TRUE(ParseCodedFolderName(CodedFolderName(5, "linear"), &layers, &model));
+  EXPECT_EQ(layers, 5);
+  EXPECT_EQ(model, "linear");
+  for (const char* bad : {"Codedphasecam-Linear", "Codedphasecam-027Linear",
+                          "Codedphasecam-27NonLinear", "Codedphasecam-27Linear2", "rgb"})
+    EXPECT_FALSE(ParseCodedFolderName(bad, &layers, &model)) << bad;
+}
+
+TEST(SequenceFolder, ListsCodedFoldersLinearFirstThenByLayers) {
+  testing::TempDir dir;
+  for (const char* name : {"Codedphasecam-33Layered", "Codedphasecam-9Linear",
+                           "Codedphasecam-27Linear", "Codedphasecam-x", "depth"})
+    fs::create_directories(dir / name);
+  const std::vector<fs::path> found = SequenceFolder{dir.path()}.CodedFolders();
+  ASSERT_EQ(found.size(), 3u);
+  EXPECT_EQ(found[0].filename(), "Codedphasecam-9Linear");
+  EXPECT_EQ(found[1].filename(), "Codedphasecam-27Linear");
+  EXPECT_EQ(found[2].filename(), "Codedphasecam-33Layered");
+}
+
+TEST(SequenceCamera, RoundTripsThroughJson) {
+  const SequenceCamera camera = SmallCamera();
+  const nlohmann::json json = camera.ToJson();
+  EXPECT_EQ(json["rendered_size"], nlohmann::json({12, 10}));
+  EXPECT_EQ(json["padded_folders"], nlohmann::json({"linear", "layers"}));
+  const SequenceCamera back = SequenceCamera::FromJson(json, "camera.json");
+  EXPECT_EQ(back.ToJson(), json);
+  EXPECT_EQ(back.intrinsics.guard_px, 2);
+  EXPECT_EQ(back.layer_depths_m, camera.layer_depths_m);
+  EXPECT_EQ(back.source["scene"], "builtin:corridor");
+}
+
+TEST(SequenceCamera, BadFilesNameTheKey) {
+  nlohmann::json json = SmallCamera().ToJson();
+  json["colour"] = 1;
+  EXPECT_NE(MessageOf([&] { SequenceCamera::FromJson(json, "c.json"); }).find("'colour'"),
+            std::string::npos);
+  json = SmallCamera().ToJson();
+  json["intrinsics"]["fx"] = "wide";
+  EXPECT_NE(MessageOf([&] {
+              SequenceCamera::FromJson(json, "c.json");
+            }).find("c.json: intrinsics: key 'fx'"),
+            std::string::npos);
+  json = SmallCamera().ToJson();
+  json["intrinsics"]["guard_px"] = -1;
+  EXPECT_NE(MessageOf([&] {
+              SequenceCamera::FromJson(json, "c.json");
+            }).find("c.json: intrinsics.guard_px"),
+            std::string::npos);
+  json = SmallCamera().ToJson();
+  json["layer_depths_m"] = {1.0, 0.5};
+  EXPECT_NE(
+      MessageOf([&] { SequenceCamera::FromJson(json, "c.json"); }).find("c.json: layer_depths_m"),
+      std::string::npos);
+  json = SmallCamera().ToJson();
+  json["rendered_size"] = {8, 6};
+  EXPECT_NE(MessageOf([&] { SequenceCamera::FromJson(json, "c.json"); }).find("rendered_size"),
+            std::string::npos);
+  json = SmallCamera().ToJson();
+  json.erase("frames");
+  EXPECT_NE(MessageOf([&] { SequenceCamera::FromJson(json, "c.json"); }).find("'frames'"),
+            std::string::npos);
+}
+
+TEST(SequenceCamera, FolderHoldsOneSequence) {
+  testing::TempDir dir;
+  const fs::path path = dir / "camera.json";
+  SequenceCamera camera = SmallCamera();
+  WriteSequenceCamera(path, camera);
+  EXPECT_NO_THROW(WriteSequenceCamera(path, camera));  // Same contents: resume.
+  EXPECT_EQ(ReadSequenceCamera(path).ToJson(), camera.ToJson());
+  camera.exposure = 3.0;
+  EXPECT_NE(MessageOf([&] { WriteSequenceCamera(path, camera); }).find("camera.json"),
+            std::string::npos);
+}
+
+TEST(SequenceFolder, IndexFilesListEveryFrame) {
+  testing::TempDir dir;
+  Trajectory poses;
+  for (int i = 0; i < 3; ++i)
+    poses.poses.push_back(MakeStampedPose(i / 30.0, Eigen::Isometry3d::Identity()));
+  WriteSequenceIndex(dir.path(), poses);
+  EXPECT_NE(ReadTextFile(dir / "associations.txt")
+                .find("0.066667 rgb/000002.png 0.066667 depth/000002.png\n"),
+            std::string::npos);
+  EXPECT_NE(ReadTextFile(dir / "rgb.txt").find("0.033333 rgb/000001.png\n"), std::string::npos);
+  EXPECT_EQ(ReadTumTrajectory(dir / "groundtruth.txt").size(), 3u);
+}
+
+}  // namespace
+}  // namespace codedvo
