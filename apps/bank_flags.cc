@@ -9,22 +9,15 @@
 #include <vector>
 
 #include "core/error.h"
-#include "core/image_io.h"
 #include "core/json_fields.h"
-#include "optics/psf.h"
-#include "optics/psf_bank_io.h"
-#include "optics/zernike.h"
+#include "optics/bank_source.h"
 
 namespace codedvo::apps {
 
 struct BankFlags {
   bool allow_bank = false;
-  std::string bank;
-  std::string height_map;
-  std::string zernike;
-  std::string zernike_basis = "noll";
-  std::string zernike_basis_file;
-  std::string aperture;
+  optics::BankSource source;           // Filled by the mask flags except the basis:
+  std::string zernike_basis = "noll";  // parsed into source after parsing.
   std::string config;
 
   // Per-parameter flag storage, in the flags' units; applied only when the flag was given.
@@ -75,18 +68,18 @@ std::string Number(double value) {
 void AddMaskFlags(CLI::App* command, BankFlags* flags) {
   if (flags->allow_bank) {
     command
-        ->add_option("--bank", flags->bank,
+        ->add_option("--bank", flags->source.bank,
                      "PSF bank file to load (.exr with its depths, or CodedVO's .npy "
                      "(D, K, K, 3) whose depths come from the depth flags); instead of a mask")
         ->type_name("FILE");
   }
   command
-      ->add_option("--height-map", flags->height_map,
+      ->add_option("--height-map", flags->source.height_map,
                    "phase-mask height map: text, N x N numbers in metres (N = "
                    "--pupil-samples)")
       ->type_name("FILE");
   command
-      ->add_option("--zernike", flags->zernike,
+      ->add_option("--zernike", flags->source.zernike,
                    "Zernike coefficients of the mask in metres, one per line (see "
                    "--zernike-basis)")
       ->type_name("FILE");
@@ -98,12 +91,12 @@ void AddMaskFlags(CLI::App* command, BankFlags* flags) {
       ->check(CLI::IsMember({"noll", "phasecam3d"}))
       ->capture_default_str();
   command
-      ->add_option("--zernike-basis-file", flags->zernike_basis_file,
+      ->add_option("--zernike-basis-file", flags->source.zernike_basis_file,
                    "PhaseCam3D basis text file (N^2 rows, one column per mode), e.g. "
                    "zernike_basis_u2.txt; needed with --zernike-basis phasecam3d")
       ->type_name("FILE");
   command
-      ->add_option("--aperture", flags->aperture,
+      ->add_option("--aperture", flags->source.aperture,
                    "aperture transmission: text, N x N values in [0, 1] (default: the disc "
                    "r <= 1 on the pupil grid)")
       ->type_name("FILE");
@@ -200,25 +193,17 @@ void ApplyParameterFlags(const BankFlags& f, optics::OpticsOptions* o) {
   if (Given(f.kernel_size_option)) o->kernel_size = f.kernel_size;
 }
 
-optics::PupilMap ResolveHeightMap(const BankFlags& flags, const optics::OpticsOptions& options) {
-  if (!flags.height_map.empty())
-    return optics::ReadHeightMap(flags.height_map, options.pupil_samples);
-  const std::vector<double> coefficients = optics::ReadZernikeCoefficients(flags.zernike);
-  optics::PupilMap map;
-  if (flags.zernike_basis == "noll") {
-    Ensure(flags.zernike_basis_file.empty(),
-           "--zernike-basis-file needs --zernike-basis phasecam3d (noll polynomials are computed)");
-    map = optics::HeightMapFromNoll(coefficients, options.pupil_samples, options.pupil_extent);
-  } else {
-    Ensure(!flags.zernike_basis_file.empty(),
-           "--zernike-basis phasecam3d needs --zernike-basis-file FILE (e.g. "
-           "zernike_basis_u2.txt)");
-    const optics::ZernikeBasis basis =
-        optics::ReadZernikeBasis(flags.zernike_basis_file, options.pupil_samples);
-    map = optics::HeightMapFromPhaseCam3D(coefficients, basis, options.reference_wavelength_m);
+// The bank source the flags name, checked; a conflict names the flags.
+optics::BankSource Source(const BankFlags& flags) {
+  optics::BankSource source = flags.source;
+  source.zernike_basis = optics::ParseZernikeBasisKind(flags.zernike_basis);
+  try {
+    source.Check(flags.allow_bank);
+  } catch (const Error& e) {
+    throw Error(std::string(e.what()) + " (flags: " + (flags.allow_bank ? "--bank, " : "") +
+                "--height-map, --zernike, --zernike-basis, --zernike-basis-file, --aperture)");
   }
-  map.provenance["file"] = flags.zernike;
-  return map;
+  return source;
 }
 
 }  // namespace
@@ -241,57 +226,14 @@ optics::OpticsOptions ResolveOpticsOptions(const BankFlags& flags) {
   return options;
 }
 
-bool HasMask(const BankFlags& flags) {
-  return !flags.height_map.empty() || !flags.zernike.empty();
-}
-
-MaskMaps ResolveMask(const BankFlags& flags, const optics::OpticsOptions& options) {
-  Ensure(!(flags.height_map.empty() && flags.zernike.empty()),
-         "no phase mask: give --height-map FILE or --zernike FILE");
-  Ensure(flags.height_map.empty() || flags.zernike.empty(),
-         "give either --height-map or --zernike, not both");
-  MaskMaps maps;
-  maps.height_m = ResolveHeightMap(flags, options);
-  maps.aperture = flags.aperture.empty()
-                      ? optics::CircularAperture(options.pupil_samples, options.pupil_extent)
-                      : optics::ReadAperture(flags.aperture, options.pupil_samples);
-  return maps;
-}
-
 optics::PsfBank ResolveBank(const BankFlags& flags) {
-  const optics::OpticsOptions options = ResolveOpticsOptions(flags);
-  if (!flags.bank.empty()) {
-    Ensure(!HasMask(flags) && flags.aperture.empty(),
-           "give either --bank or a phase mask (--height-map/--zernike/--aperture), not both");
-    optics::PsfBank bank = optics::ReadPsfBank(flags.bank, options.DepthsM());
-    if (LowerExtension(flags.bank) == ".npy") {
-      // CodedVO's .npy stores only values: its depths and wavelengths are the options'.
-      bank.wavelengths_m = options.wavelengths_m;
-      bank.parameters["optics"] = options.ToJson();
-    }
-    return bank;
-  }
-  if (!HasMask(flags)) {
-    throw Error(flags.allow_bank
-                    ? "no PSF bank: give --bank FILE, --height-map FILE or --zernike FILE"
-                    : "no phase mask: give --height-map FILE or --zernike FILE");
-  }
-  const MaskMaps maps = ResolveMask(flags, options);
-  return optics::ComputePsfBank(maps.height_m, maps.aperture, options);
+  const optics::BankSource source = Source(flags);
+  return optics::ResolveBank(source, ResolveOpticsOptions(flags));
 }
 
 nlohmann::json BankInputsJson(const BankFlags& flags) {
-  nlohmann::json inputs = nlohmann::json::object();
-  auto put = [&](const char* key, const std::string& value) {
-    if (!value.empty()) inputs[key] = value;
-  };
-  put("bank", flags.bank);
-  put("height_map", flags.height_map);
-  put("zernike", flags.zernike);
-  if (!flags.zernike.empty()) inputs["zernike_basis"] = flags.zernike_basis;
-  put("zernike_basis_file", flags.zernike_basis_file);
-  put("aperture", flags.aperture);
-  put("config", flags.config);
+  nlohmann::json inputs = Source(flags).ToJson();
+  if (!flags.config.empty()) inputs["config"] = flags.config;
   return inputs;
 }
 

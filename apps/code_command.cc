@@ -20,20 +20,15 @@
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/json_fields.h"
-#include "core/parallel.h"
 #include "core/progress.h"
-#include "core/rgbd_frames.h"
 #include "core/run_record.h"
-#include "core/sequence_folder.h"
+#include "optics/batch_coder.h"
 #include "optics/coded_frame.h"
 
 namespace codedvo::apps {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Batch runs with more frames than this plan FFTs with FFTW_MEASURE (about a second once).
-constexpr int kMeasurePlansAbove = 20;
 
 struct CodeFlags {
   std::string rgb, depth, layers, out;
@@ -85,29 +80,8 @@ void EnsureImageExtension(const fs::path& path, const std::string& flag) {
     throw Error(path.string() + ": " + flag + " must end in .png, .exr or .npy");
 }
 
-void SetPlanning(const std::string& planning, int frames, optics::CodeFrameOptions* options) {
-  options->simulation.measure_plans =
-      planning == "measure" || (planning == "auto" && frames > kMeasurePlansAbove);
-}
-
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-// A sequence folder's layers/ must have been rendered for the bank's depths.
-void CheckLayerDepths(const RgbdDataset& dataset, const optics::PsfBank& bank) {
-  const std::vector<double>& layers = dataset.layer_depths_m;
-  if (layers.empty()) return;
-  bool same = layers.size() == bank.depths_m.size();
-  for (size_t i = 0; same && i < layers.size(); ++i)
-    same = std::abs(layers[i] - bank.depths_m[i]) <= 1e-6 * bank.depths_m[i];
-  if (!same) {
-    ThrowFileError(dataset.root / "camera.json",
-                   "layers/ were rendered for " + std::to_string(layers.size()) +
-                       " depths (render.layer_depths_m) that differ from the PSF bank's " +
-                       std::to_string(bank.depths_m.size()) +
-                       "; re-render with --depths-m or use the matching bank");
-  }
 }
 
 void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandContext& context) {
@@ -118,7 +92,8 @@ void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandCon
   Ensure(layers_only || (!f.rgb.empty() && !f.depth.empty()),
          "code: --rgb and --depth are required (or --layers with --model layered)");
   EnsureImageExtension(f.out, "--out");
-  SetPlanning(f.fft_planning, 1, &options);
+  options.simulation.measure_plans =
+      optics::ParseFftPlanning(f.fft_planning) == optics::FftPlanning::kMeasure;
   const auto start = std::chrono::steady_clock::now();
   const optics::PsfBank bank = ResolveBank(bank_flags);
   optics::CodeFrameFiles files{f.rgb, f.depth, f.layers,
@@ -158,77 +133,39 @@ void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandCon
 void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandContext& context) {
   Ensure(f.rgb.empty() && f.depth.empty() && f.layers.empty() && f.out.empty(),
          "code: --dataset cannot be combined with --rgb, --depth, --layers or --out");
-  optics::CodeFrameOptions options = ResolveOptions(f);
-  const RgbdDataset dataset = ListRgbdFrames(f.dataset, Given(f.scale_opt) ? f.depth_scale : 0);
-  options.depth_scale = dataset.depth_scale;
-  const std::string ext = "." + f.format;
+  const optics::CodeFrameOptions options = ResolveOptions(f);
+  optics::BatchCodeOptions batch;
+  batch.dataset = f.dataset;
+  batch.out_dir = f.out_dir;
+  batch.format = f.format;
+  batch.overwrite = f.overwrite;
+  batch.threads = f.threads;
+  batch.depth_scale = Given(f.scale_opt) ? f.depth_scale : 0.0;
+  batch.fft_planning = optics::ParseFftPlanning(f.fft_planning);
+  batch.progress = !f.quiet && StderrIsTerminal();
   const auto start = std::chrono::steady_clock::now();
   const optics::PsfBank bank = ResolveBank(bank_flags);
-  const fs::path out_root = f.out_dir.empty() ? fs::path(f.dataset) : fs::path(f.out_dir);
-  const std::string folder_name =
-      CodedFolderName(bank.DepthCount(), optics::CodingModelName(options.simulation.model));
-  const fs::path folder = out_root / folder_name;
-
-  std::vector<const RgbdFrameFiles*> todo;
-  int layer_stacks = 0;
-  for (const RgbdFrameFiles& frame : dataset.frames) {
-    layer_stacks += !frame.layers.empty();
-    if (f.overwrite || !fs::exists(folder / (frame.stem + ext))) todo.push_back(&frame);
-  }
-  const int total = static_cast<int>(dataset.frames.size());
-  const int todo_count = static_cast<int>(todo.size());
-  int fft_size = 0;
-  std::string input = "none";  // The folder the coded frames' radiance came from.
-  if (!todo.empty()) {
-    SetPlanning(f.fft_planning, todo_count, &options);
-    const bool use_layers = options.simulation.model == optics::CodingModel::kLayered;
-    if (use_layers && layer_stacks > 0) CheckLayerDepths(dataset, bank);
-    auto files_of = [&](const RgbdFrameFiles& frame) {
-      optics::CodeFrameFiles files{frame.rgb, frame.depth, fs::path(), frame.stem,
-                                   dataset.guard_px, dataset.exposure};
-      (use_layers ? files.layers : files.linear) = use_layers ? frame.layers : frame.linear;
-      return files;
-    };
-    int width = 0, height = 0;
-    optics::ReadFrameSize(files_of(*todo[0]), options, &width, &height);
-    input = optics::FrameInputName(optics::ChooseFrameInput(files_of(*todo[0]), options));
-    const optics::CodedImageSimulator simulator(bank, width, height, options.simulation);
-    fft_size = simulator.fft_size();
-    const int threads = ResolveThreadCount(f.threads);
-    const int frame_threads = std::min(threads, todo_count);
-    const int within = std::max(1, threads / frame_threads);
-    fs::create_directories(folder);
-    ProgressBar progress("code " + folder_name, todo_count, !f.quiet && StderrIsTerminal());
-    ParallelFor(todo_count, frame_threads, [&](int i, int) {
-      const RgbdFrameFiles& frame = *todo[i];
-      optics::CodeFrame(simulator, bank, files_of(frame), options, folder / (frame.stem + ext),
-                        within);
-      progress.Advance();
-    });
-  }
+  const optics::BatchCodeResult result = optics::CodeDataset(bank, batch, options);
   const double seconds = SecondsSince(start);
   RunRecord record;
-  record.info["inputs"] = {{"dataset", f.dataset}, {"layout", dataset.layout},
-                           {"frames", total},      {"layer_stacks", layer_stacks},
-                           {"radiance", input},    {"bank", BankInputsJson(bank_flags)}};
+  record.info["inputs"] = result.InputsJson();
+  record.info["inputs"]["dataset"] = f.dataset;
+  record.info["inputs"]["bank"] = BankInputsJson(bank_flags);
   record.info["options"] = options.ToJson();
-  record.info["options"]["threads"] = ResolveThreadCount(f.threads);
-  record.info["options"]["format"] = f.format;
-  record.info["outputs"] = {folder.string()};
-  record.stats = {{"frames_total", total},
-                  {"frames_coded", todo_count},
-                  {"frames_skipped", total - todo_count},
-                  {"layers", bank.DepthCount()},
-                  {"fft_size", fft_size},
-                  {"seconds", seconds},
-                  {"seconds_per_frame", todo_count ? seconds / todo_count : 0.0}};
-  const fs::path record_path = out_root / (folder_name + ".json");
+  record.info["options"]["depth_scale"] = result.depth_scale;
+  record.info["options"].update(batch.ToJson());
+  record.info["outputs"] = {result.folder.string()};
+  record.stats = result.StatsJson();
+  record.stats["layers"] = bank.DepthCount();
+  record.stats["seconds_with_bank"] = seconds;
+  const fs::path record_path = result.folder.string() + ".json";
   WriteRunRecord(record_path, context.command_line, record);
   std::printf(
       "codedvo code: %s layout, %d frames: %d coded, %d already done (%.2f s)\n"
       "wrote %s/\nwrote %s\n",
-      dataset.layout.c_str(), total, todo_count, total - todo_count, seconds,
-      folder.string().c_str(), record_path.string().c_str());
+      result.layout.c_str(), result.frames_total, result.frames_coded,
+      result.frames_total - result.frames_coded, seconds, result.folder.string().c_str(),
+      record_path.string().c_str());
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "optics/bank_source.h"
 #include "optics/phase_mask.h"
 #include "optics/psf.h"
 #include "optics/psf_bank_io.h"
@@ -50,14 +51,7 @@ bool ReportChanges(const optics::PsfBank& fresh, const optics::PsfBank& old) {
 }
 
 void Regenerate(const std::filesystem::path& golden_dir, const std::filesystem::path& shared_dir) {
-  const optics::OpticsOptions options;
-  const std::filesystem::path mask_path =
-      shared_dir / "reference" / "phasecam3d" / "FisherMask_HeightMap.txt";
-  optics::PupilMap mask = optics::ReadHeightMap(mask_path, options.pupil_samples);
-  // Provenance names the mask by file name only, so the golden does not depend on the checkout.
-  mask.provenance["file"] = mask_path.filename().string();
-  const optics::PsfBank fresh = optics::ComputePsfBank(
-      mask, optics::CircularAperture(options.pupil_samples, options.pupil_extent), options);
+  const optics::PsfBank fresh = optics::FisherGoldenBank((shared_dir / "reference").string());
 
   const std::filesystem::path target = golden_dir / "fisher_bank.exr";
   std::printf("%s:\n", target.string().c_str());

@@ -15,6 +15,7 @@
 #include "renderer/handheld_trajectory.h"
 #include "renderer/path_tracer.h"
 #include "renderer/sequence_writer.h"
+#include "renderer/trajectory_source.h"
 #include "scenes/builtin_scenes.h"
 
 namespace codedvo::apps {
@@ -56,27 +57,6 @@ void ParseShard(const std::string& text, int* index, int* count) {
     throw Error("--shard '" + text + "': need 0 <= i < N");
 }
 
-Trajectory LoadTrajectory(const RenderFlags& f, const scenes::Scene& scene,
-                          const renderer::PathTracer& tracer) {
-  if (f.trajectory == "builtin:handheld") {
-    Ensure(f.frames >= 1, "render: --frames N is required with --trajectory builtin:handheld");
-    renderer::HandheldOptions h = f.handheld;
-    h.frames = f.frames;
-    return renderer::MakeHandheldTrajectory(scene, tracer.caster(), h);
-  }
-  if (f.trajectory.rfind("builtin:", 0) == 0)
-    throw Error("unknown trajectory '" + f.trajectory +
-                "' (builtin trajectories: builtin:handheld)");
-  Trajectory t = ReadTumTrajectory(f.trajectory);
-  if (f.frames > 0) {
-    Ensure(static_cast<size_t>(f.frames) <= t.size(),
-           f.trajectory + ": has " + std::to_string(t.size()) + " poses, fewer than --frames " +
-               std::to_string(f.frames));
-    t.poses.resize(f.frames);
-  }
-  return t;
-}
-
 void RunRender(RenderFlags f, const CommandContext& context) {
   ParseShard(f.shard, &f.sequence.shard_index, &f.sequence.shard_count);
   f.sequence.progress = !f.quiet && StderrIsTerminal();
@@ -96,7 +76,8 @@ void RunRender(RenderFlags f, const CommandContext& context) {
                                   : f.depths_m;
   f.camera.Check();
   const renderer::PathTracer tracer(scene, f.render);
-  const Trajectory poses = LoadTrajectory(f, scene, tracer);
+  const Trajectory poses =
+      renderer::LoadTrajectory({f.trajectory, f.frames, f.handheld}, scene, tracer.caster());
   nlohmann::json description = {{"generator", "codedvo render"},
                                 {"scene", f.scene},
                                 {"scene_seed", f.scene_options.seed},

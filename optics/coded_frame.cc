@@ -1,6 +1,7 @@
 #include "optics/coded_frame.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 
@@ -299,9 +300,22 @@ void WriteCodedImage(const std::filesystem::path& path, const Image& linear,
   WriteImage(path, encoded, write);  // WriteImage rounds to the PNG's code values.
 }
 
-void CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
-               const CodeFrameFiles& files, const CodeFrameOptions& options,
-               const std::filesystem::path& out, int num_threads) {
+CodeFrameTimes& CodeFrameTimes::operator+=(const CodeFrameTimes& other) {
+  read_s += other.read_s;
+  simulate_s += other.simulate_s;
+  write_s += other.write_s;
+  return *this;
+}
+
+CodeFrameTimes CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
+                         const CodeFrameFiles& files, const CodeFrameOptions& options,
+                         const std::filesystem::path& out, int num_threads) {
+  using Clock = std::chrono::steady_clock;
+  const auto since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
+  CodeFrameTimes times;
+  auto start = Clock::now();
   const LayerScene scene = ReadFrameScene(files, options, bank);
   if (scene.width() != simulator.width() || scene.height() != simulator.height()) {
     ThrowFileError(files.rgb.empty() ? files.layers : files.rgb,
@@ -309,7 +323,11 @@ void CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
                        " but earlier frames are " +
                        SizeText(simulator.width(), simulator.height()));
   }
+  times.read_s = since(start);
+  start = Clock::now();
   Image coded = simulator.Simulate(scene, num_threads);
+  times.simulate_s = since(start);
+  start = Clock::now();
   const FrameInput input = ChooseFrameInput(files, options);
   if (input == FrameInput::kLinear) {  // Exposure as rgb/ (the blur is linear in it).
     for (float& v : coded.pixels)
@@ -325,6 +343,8 @@ void CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
   }
   AddSensorNoise(options.noise, FrameKey(files.name), &coded);
   WriteCodedImage(out, coded, options);
+  times.write_s = since(start);
+  return times;
 }
 
 }  // namespace codedvo::optics

@@ -106,10 +106,19 @@ void ReadFrameSize(const CodeFrameFiles& files, const CodeFrameOptions& options,
 void WriteCodedImage(const std::filesystem::path& path, const Image& linear,
                      const CodeFrameOptions& options);
 
+// Wall seconds of the stages of CodeFrame.
+struct CodeFrameTimes {
+  double read_s = 0.0;      // Reading and decoding the input files into a LayerScene.
+  double simulate_s = 0.0;  // CodedImageSimulator::Simulate: the FFT kernel.
+  double write_s = 0.0;     // Exposure, crop, noise, encoding and writing the output.
+  CodeFrameTimes& operator+=(const CodeFrameTimes& other);
+};
+
 // Reads, simulates (num_threads within the frame; the simulator is built for the scene size),
 // applies the exposure and guard crop of layers / linear inputs, adds noise and writes out.
-void CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
-               const CodeFrameFiles& files, const CodeFrameOptions& options,
-               const std::filesystem::path& out, int num_threads);
+// Returns the time of each stage.
+CodeFrameTimes CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
+                         const CodeFrameFiles& files, const CodeFrameOptions& options,
+                         const std::filesystem::path& out, int num_threads);
 
 }  // namespace codedvo::optics

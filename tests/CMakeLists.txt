@@ -9,6 +9,7 @@ codedvo_test(test_psf SOURCES optics/psf_reference_test.cc optics/phase_mask_tes
   DEPS codedvo_optics PkgConfig::OIIO)
 # Coded-image simulation (optics: models, layer assignment, layer stacks, colour, noise).
 codedvo_test(test_code SOURCES optics/coded_image_test.cc optics/coded_frame_test.cc
+  optics/batch_coder_test.cc
   DEPS codedvo_optics)
 # `codedvo code` end to end (runs the CLI).
 codedvo_test(test_code_cli SOURCES optics/code_cli_test.cc DEPS codedvo_optics)

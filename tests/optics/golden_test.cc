@@ -5,10 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "optics/phase_mask.h"
-#include "optics/psf.h"
+#include "optics/bank_source.h"
 #include "optics/psf_bank_io.h"
-#include "tests/optics/optics_test_util.h"
 
 namespace codedvo::optics {
 namespace {
@@ -16,10 +14,7 @@ namespace {
 TEST(Golden, FisherMaskBankMatches) {
   const OpticsOptions options;
   const PsfBank golden = ReadPsfBank(std::string(CODEDVO_TEST_DIR) + "/golden/fisher_bank.exr", {});
-  const PsfBank fresh =
-      ComputePsfBank(ReadHeightMap(testing::ReferencePath("phasecam3d/FisherMask_HeightMap.txt"),
-                                   options.pupil_samples),
-                     CircularAperture(options.pupil_samples, options.pupil_extent), options);
+  const PsfBank fresh = FisherGoldenBank(std::string(CODEDVO_SHARED_DIR) + "/reference");
   ASSERT_EQ(golden.depths_m, fresh.depths_m);
   ASSERT_EQ(golden.kernel_size, fresh.kernel_size);
   EXPECT_EQ(golden.parameters["optics"], options.ToJson());

@@ -14,8 +14,10 @@
 #include "renderer/handheld_trajectory.h"
 #include "renderer/ray_caster.h"
 #include "renderer/sequence_writer.h"
+#include "renderer/trajectory_source.h"
 #include "scenes/builtin_scenes.h"
 #include "tests/core/test_dir.h"
+#include "tests/test_util.h"
 
 namespace codedvo::renderer {
 namespace {
@@ -82,6 +84,29 @@ struct Fixture {
     camera.cy = 5.5;
   }
 };
+
+// The trajectory source: a TUM file's first N poses, or builtin:handheld; errors name the file
+// or the field, never a flag.
+TEST(TrajectorySource, TumPrefixHandheldAndErrors) {
+  testing::TempDir dir;
+  const scenes::Scene scene = scenes::MakeBuiltinScene("corridor", 1);
+  const RayCaster caster(scene);
+  WriteTumTrajectory(dir / "t.txt", Line(5));
+  EXPECT_EQ(LoadTrajectory({(dir / "t.txt").string(), 3, {}}, scene, caster).size(), 3u);
+  EXPECT_EQ(LoadTrajectory({(dir / "t.txt").string(), 0, {}}, scene, caster).size(), 5u);
+  const std::string few = testing::ErrorOf([&] {
+    LoadTrajectory({(dir / "t.txt").string(), 9, {}}, scene, caster);
+  });
+  EXPECT_NE(few.find("t.txt: has 5 poses, fewer than the 9 frames"), std::string::npos) << few;
+  EXPECT_EQ(LoadTrajectory({"builtin:handheld", 4, {}}, scene, caster).size(), 4u);
+  for (const TrajectorySource& bad :
+       {TrajectorySource{"builtin:handheld", 0, {}}, TrajectorySource{"builtin:spiral", 3, {}},
+        TrajectorySource{"", 3, {}}}) {
+    const std::string m = testing::ErrorOf([&] { bad.Check(); });
+    EXPECT_NE(m.find("trajectory source:"), std::string::npos) << m;
+    EXPECT_EQ(m.find("--"), std::string::npos) << m;
+  }
+}
 
 TEST(Sequence, WritesTheFolderLayoutAndIndexFiles) {
   testing::TempDir dir;

@@ -1,0 +1,168 @@
+#include "optics/batch_coder.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <vector>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "core/sequence_folder.h"
+
+namespace codedvo::optics {
+namespace {
+
+namespace fs = std::filesystem;
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The files CodeFrame reads for one frame: layers/ only for the layered model, linear/ only
+// for the linear one (ChooseFrameInput decides between them and the RGB).
+CodeFrameFiles FilesOf(const RgbdDataset& dataset, const RgbdFrameFiles& frame, bool layered) {
+  CodeFrameFiles files{frame.rgb,  frame.depth,      fs::path(),
+                       frame.stem, dataset.guard_px, dataset.exposure};
+  if (layered) {
+    files.layers = frame.layers;
+  } else {
+    files.linear = frame.linear;
+  }
+  return files;
+}
+
+bool MeasurePlans(FftPlanning planning, int frames) {
+  return planning == FftPlanning::kMeasure ||
+         (planning == FftPlanning::kAuto && frames > kMeasurePlansAbove);
+}
+
+}  // namespace
+
+FftPlanning ParseFftPlanning(const std::string& name) {
+  if (name == "auto") return FftPlanning::kAuto;
+  if (name == "estimate") return FftPlanning::kEstimate;
+  if (name == "measure") return FftPlanning::kMeasure;
+  throw Error("fft planning '" + name + "' is not one of auto, estimate, measure");
+}
+
+std::string FftPlanningName(FftPlanning planning) {
+  switch (planning) {
+    case FftPlanning::kEstimate:
+      return "estimate";
+    case FftPlanning::kMeasure:
+      return "measure";
+    default:
+      return "auto";
+  }
+}
+
+void BatchCodeOptions::Check() const {
+  Ensure(!dataset.empty(), "batch options: dataset is required");
+  Ensure(format == "png" || format == "exr" || format == "npy",
+         "batch options: format '" + format + "' is not one of png, exr, npy");
+  Ensure(threads >= 0, "batch options: threads must be >= 0, got " + std::to_string(threads));
+  Ensure(std::isfinite(depth_scale) && depth_scale >= 0,
+         "batch options: depth_scale must be >= 0 (0: the layout's)");
+}
+
+nlohmann::json BatchCodeOptions::ToJson() const {
+  return {{"format", format},
+          {"overwrite", overwrite},
+          {"threads", ResolveThreadCount(threads)},
+          {"fft_planning", FftPlanningName(fft_planning)}};
+}
+
+nlohmann::json BatchCodeResult::InputsJson() const {
+  return {{"layout", layout},
+          {"frames", frames_total},
+          {"layer_stacks", layer_stacks},
+          {"radiance", radiance},
+          {"depth_scale", depth_scale}};
+}
+
+nlohmann::json BatchCodeResult::StatsJson() const {
+  const double frame_s = frame_times.read_s + frame_times.simulate_s + frame_times.write_s;
+  const auto share = [&](double s) { return frame_s > 0 ? s / frame_s : 0.0; };
+  return {{"frames_total", frames_total},
+          {"frames_coded", frames_coded},
+          {"frames_skipped", frames_total - frames_coded},
+          {"fft_size", fft_size},
+          {"seconds", seconds},
+          {"seconds_per_frame", frames_coded ? seconds / frames_coded : 0.0},
+          {"read_seconds", frame_times.read_s},
+          {"simulate_seconds", frame_times.simulate_s},
+          {"write_seconds", frame_times.write_s},
+          {"simulate_share", share(frame_times.simulate_s)}};
+}
+
+void CheckLayerDepths(const RgbdDataset& dataset, const PsfBank& bank) {
+  const std::vector<double>& layers = dataset.layer_depths_m;
+  if (layers.empty()) return;
+  bool same = layers.size() == bank.depths_m.size();
+  for (size_t i = 0; same && i < layers.size(); ++i)
+    same = std::abs(layers[i] - bank.depths_m[i]) <= 1e-6 * bank.depths_m[i];
+  if (!same) {
+    ThrowFileError(SequenceFolder{dataset.root}.CameraJson(),
+                   "layers/ were rendered for " + std::to_string(layers.size()) +
+                       " depths (layer_depths_m) that differ from the PSF bank's " +
+                       std::to_string(bank.depths_m.size()) +
+                       "; re-render for the bank's depths or use the matching bank");
+  }
+}
+
+BatchCodeResult CodeDataset(const PsfBank& bank, const BatchCodeOptions& options,
+                            CodeFrameOptions frame_options) {
+  options.Check();
+  const auto start = std::chrono::steady_clock::now();
+  const RgbdDataset dataset = ListRgbdFrames(options.dataset, options.depth_scale);
+  frame_options.depth_scale = dataset.depth_scale;
+  const bool layered = frame_options.simulation.model == CodingModel::kLayered;
+  BatchCodeResult result;
+  result.layout = dataset.layout;
+  result.depth_scale = dataset.depth_scale;
+  result.frames_total = static_cast<int>(dataset.frames.size());
+  const fs::path root = options.out_dir.empty() ? options.dataset : options.out_dir;
+  result.folder =
+      root / CodedFolderName(bank.DepthCount(), CodingModelName(frame_options.simulation.model));
+  const std::string ext = "." + options.format;
+  std::vector<const RgbdFrameFiles*> todo;
+  for (const RgbdFrameFiles& frame : dataset.frames) {
+    result.layer_stacks += !frame.layers.empty();
+    if (options.overwrite || !fs::exists(result.folder / (frame.stem + ext)))
+      todo.push_back(&frame);
+  }
+  result.frames_coded = static_cast<int>(todo.size());
+  if (todo.empty()) return result;
+  frame_options.simulation.measure_plans = MeasurePlans(options.fft_planning, result.frames_coded);
+  if (layered && result.layer_stacks > 0) CheckLayerDepths(dataset, bank);
+  const CodeFrameFiles first = FilesOf(dataset, *todo[0], layered);
+  result.radiance = FrameInputName(ChooseFrameInput(first, frame_options));
+  int width = 0, height = 0;
+  ReadFrameSize(first, frame_options, &width, &height);
+  const CodedImageSimulator simulator(bank, width, height, frame_options.simulation);
+  result.fft_size = simulator.fft_size();
+  const int threads = ResolveThreadCount(options.threads);
+  const int frame_threads = std::min(threads, result.frames_coded);
+  const int within = std::max(1, threads / frame_threads);
+  fs::create_directories(result.folder);
+  ProgressBar progress("code " + result.folder.filename().string(), result.frames_coded,
+                       options.progress);
+  std::mutex times_mutex;
+  ParallelFor(result.frames_coded, frame_threads, [&](int i, int) {
+    const RgbdFrameFiles& frame = *todo[i];
+    const CodeFrameTimes times =
+        CodeFrame(simulator, bank, FilesOf(dataset, frame, layered), frame_options,
+                  result.folder / (frame.stem + ext), within);
+    {
+      std::lock_guard<std::mutex> lock(times_mutex);
+      result.frame_times += times;
+    }
+    progress.Advance();
+  });
+  result.seconds = SecondsSince(start);
+  return result;
+}
+
+}  // namespace codedvo::optics

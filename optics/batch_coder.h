@@ -1,0 +1,80 @@
+// Batch coding: every frame of an RGB-D dataset folder (core/rgbd_frames.h layouts) into
+// <out_dir>/Codedphasecam-<D><Model>/<stem>.<format>, CodedVO's folder name for a D-layer bank
+// (core/sequence_folder.h), so its trainer reads the result unchanged. Frames whose output
+// exists are skipped (resume) unless overwrite; frames run in parallel, threads split between
+// frames first and tiles within a frame second. Each frame is coded by CodeFrame
+// (optics/coded_frame.h) from the input ChooseFrameInput picks: layers/ for the layered model,
+// linear/ for the linear model in sequence folders, else the 8-bit RGB.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/rgbd_frames.h"
+#include "optics/coded_frame.h"
+#include "optics/psf_bank.h"
+
+namespace codedvo::optics {
+
+// FFTW planning of a batch's simulator.
+enum class FftPlanning {
+  kAuto,      // Measure for batches of more than kMeasurePlansAbove frames, else estimate.
+  kEstimate,  // FFTW_ESTIMATE: instant plans.
+  kMeasure,   // FFTW_MEASURE: about a second more, faster frames.
+};
+
+// "auto", "estimate", "measure"; throws naming the value otherwise.
+FftPlanning ParseFftPlanning(const std::string& name);
+std::string FftPlanningName(FftPlanning planning);
+
+// Batches of more frames than this measure their FFT plans under kAuto.
+inline constexpr int kMeasurePlansAbove = 20;
+
+struct BatchCodeOptions {
+  std::filesystem::path dataset;  // The RGB-D folder to code.
+  std::filesystem::path out_dir;  // Receives Codedphasecam-<D><Model>/; empty: dataset itself.
+  std::string format = "png";     // Output format: "png", "exr" or "npy".
+  bool overwrite = false;         // Recode frames whose output exists (default: skip them).
+  int threads = 0;                // Threads in all; 0: all cores.
+  double depth_scale = 0.0;       // > 0: integer depth PNGs hold metres x this (overrides the
+                                  // layout's 5000 or 1000).
+  FftPlanning fft_planning = FftPlanning::kAuto;  // FFTW planning (see FftPlanning).
+  bool progress = false;                          // Progress bar on stderr.
+
+  // Throws codedvo::Error naming the first field that is wrong.
+  void Check() const;
+  nlohmann::json ToJson() const;
+};
+
+// What a batch did, for its run record.
+struct BatchCodeResult {
+  std::filesystem::path folder;   // The coded folder written.
+  std::string layout;             // The dataset's layout (core/rgbd_frames.h).
+  std::string radiance = "none";  // FrameInputName of the coded frames ("none" if none coded).
+  int frames_total = 0;           // Frames in the dataset.
+  int frames_coded = 0;           // Frames coded by this run.
+  int layer_stacks = 0;           // Frames with a layers/ file.
+  int fft_size = 0;               // Tile FFT size (0 if no frame was coded).
+  double depth_scale = 0.0;       // The integer depth-PNG scale used.
+  double seconds = 0.0;           // Wall time of the whole batch, bank excluded.
+  CodeFrameTimes frame_times;     // Per-stage seconds summed over the coded frames.
+
+  nlohmann::json InputsJson() const;  // dataset layout, frames, layer stacks, radiance.
+  nlohmann::json StatsJson() const;   // Counts, seconds, per-stage seconds and shares.
+};
+
+// A sequence folder's layers/ must have been rendered for the bank's depths: throws naming
+// camera.json when dataset.layer_depths_m is set and differs from bank.depths_m (relative
+// 1e-6).
+void CheckLayerDepths(const RgbdDataset& dataset, const PsfBank& bank);
+
+// Codes the dataset with the bank. frame_options.depth_scale is replaced by the dataset's (or
+// the override). Throws naming the file at fault (a missing or corrupt frame, mismatched sizes,
+// layers rendered for other depths); frames already written stay valid (each is written
+// atomically).
+BatchCodeResult CodeDataset(const PsfBank& bank, const BatchCodeOptions& options,
+                            CodeFrameOptions frame_options);
+
+}  // namespace codedvo::optics
