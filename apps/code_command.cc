@@ -17,6 +17,7 @@
 
 #include "apps/bank_flags.h"
 #include "apps/commands.h"
+#include "apps/option_flags.h"
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/json_fields.h"
@@ -36,40 +37,19 @@ struct CodeFlags {
   std::string format = "png";
   bool overwrite = false;
   std::string code_config;
-  std::string model = "linear", border = "zero", colorspace = "srgb", invalid_depth = "error";
-  std::string noise = "none", fft_planning = "auto";
-  double depth_scale = 5000.0;
-  int png_bits = 8, fft_size = 0, threads = 0;
-  double noise_sigma = 0.01, full_well = 10000.0, read_noise = 5.0;
-  uint64_t seed = 0;
+  std::string fft_planning = "auto";
+  int threads = 0;
   bool quiet = false;
   int guard_px = 0;
   double exposure = 1.0;
-  // Options the user gave explicitly (they override --code-config).
-  CLI::Option *model_opt, *border_opt, *colorspace_opt, *invalid_opt, *scale_opt, *bits_opt,
-      *fft_opt, *noise_opt, *sigma_opt, *well_opt, *read_opt, *seed_opt;
+  // The coding options' flags (CodeFrameOptions::Table()); they override --code-config.
+  std::unique_ptr<OptionFlags<optics::CodeFrameOptions>> options;
 };
-
-bool Given(const CLI::Option* option) {
-  return option && option->count() > 0;
-}
 
 optics::CodeFrameOptions ResolveOptions(const CodeFlags& f) {
   optics::CodeFrameOptions options;
   if (!f.code_config.empty()) options.ReadJson(ReadJsonFile(f.code_config), f.code_config);
-  if (Given(f.model_opt)) options.simulation.model = optics::ParseCodingModel(f.model);
-  if (Given(f.border_opt)) options.simulation.border = optics::ParseBorderMode(f.border);
-  if (Given(f.fft_opt)) options.simulation.fft_size = f.fft_size;
-  if (Given(f.colorspace_opt)) options.colorspace = optics::ParseColorspace(f.colorspace);
-  if (Given(f.invalid_opt))
-    options.invalid_depth = optics::ParseInvalidDepthPolicy(f.invalid_depth);
-  if (Given(f.scale_opt)) options.depth_scale = f.depth_scale;
-  if (Given(f.bits_opt)) options.png_bits = f.png_bits;
-  if (Given(f.noise_opt)) options.noise.model = optics::ParseNoiseModel(f.noise);
-  if (Given(f.sigma_opt)) options.noise.gaussian_sigma = f.noise_sigma;
-  if (Given(f.well_opt)) options.noise.full_well_electrons = f.full_well;
-  if (Given(f.read_opt)) options.noise.read_noise_electrons = f.read_noise;
-  if (Given(f.seed_opt)) options.noise.seed = f.seed;
+  f.options->Apply(&options);
   options.Check();
   return options;
 }
@@ -111,12 +91,13 @@ void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandCon
   optics::CodeFrame(simulator, bank, files, options, f.out, f.threads);
 
   RunRecord record;
-  record.info["inputs"] = {{"rgb", f.rgb},
-                           {"depth", f.depth},
-                           {"layers", f.layers},
-                           {"bank", BankInputsJson(bank_flags)}};
-  record.info["options"] = options.ToJson();
-  record.info["outputs"] = {f.out};
+  record.stage = "code";
+  record.inputs = {{"rgb", f.rgb},
+                   {"depth", f.depth},
+                   {"layers", f.layers},
+                   {"bank", BankInputsJson(bank_flags)}};
+  record.options = options.ToJson();
+  record.outputs = {f.out};
   record.stats = {{"width", width},
                   {"height", height},
                   {"layers", bank.DepthCount()},
@@ -140,7 +121,7 @@ void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandCont
   batch.format = f.format;
   batch.overwrite = f.overwrite;
   batch.threads = f.threads;
-  batch.depth_scale = Given(f.scale_opt) ? f.depth_scale : 0.0;
+  batch.depth_scale = f.options->Given("depth_scale") ? options.depth_scale : 0.0;
   batch.fft_planning = optics::ParseFftPlanning(f.fft_planning);
   batch.progress = !f.quiet && StderrIsTerminal();
   const auto start = std::chrono::steady_clock::now();
@@ -148,13 +129,14 @@ void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandCont
   const optics::BatchCodeResult result = optics::CodeDataset(bank, batch, options);
   const double seconds = SecondsSince(start);
   RunRecord record;
-  record.info["inputs"] = result.InputsJson();
-  record.info["inputs"]["dataset"] = f.dataset;
-  record.info["inputs"]["bank"] = BankInputsJson(bank_flags);
-  record.info["options"] = options.ToJson();
-  record.info["options"]["depth_scale"] = result.depth_scale;
-  record.info["options"].update(batch.ToJson());
-  record.info["outputs"] = {result.folder.string()};
+  record.stage = "code";
+  record.inputs = result.InputsJson();
+  record.inputs["dataset"] = f.dataset;
+  record.inputs["bank"] = BankInputsJson(bank_flags);
+  record.options = options.ToJson();
+  record.options["depth_scale"] = result.depth_scale;
+  record.options.update(batch.ToJson());
+  record.outputs = {result.folder.string()};
   record.stats = result.StatsJson();
   record.stats["layers"] = bank.DepthCount();
   record.stats["seconds_with_bank"] = seconds;
@@ -213,58 +195,8 @@ void AddCodeCommand(CLI::App& app, const CommandContext& context) {
                       "JSON file with model, border, fft_size, colorspace, invalid_depth, "
                       "depth_scale, png_bits, noise {model, sigma, full_well_electrons, "
                       "read_noise_electrons, seed}; flags override it");
-  f->model_opt = command->add_option("--model", f->model, "image formation model")
-                     ->check(CLI::IsMember({"linear", "layered"}))
-                     ->capture_default_str();
-  f->border_opt = command->add_option("--border", f->border, "values outside the image")
-                      ->check(CLI::IsMember({"zero", "reflect"}))
-                      ->capture_default_str();
-  f->colorspace_opt =
-      command
-          ->add_option("--colorspace", f->colorspace,
-                       "srgb: linearise 8/16-bit PNG inputs and sRGB-encode PNG outputs; "
-                       "srgb-as-linear: blur raw code values like CodedVO")
-          ->check(CLI::IsMember({"srgb", "srgb-as-linear"}))
-          ->capture_default_str();
-  f->invalid_opt = command
-                       ->add_option("--invalid-depth", f->invalid_depth,
-                                    "depth 0, negative, NaN or inf: error, or map to the far / "
-                                    "near layer")
-                       ->check(CLI::IsMember({"error", "far", "near"}))
-                       ->capture_default_str();
-  f->scale_opt = command
-                     ->add_option("--depth-scale", f->depth_scale,
-                                  "integer depth PNGs: code values per metre (5000 ICL-NUIM/TUM, "
-                                  "1000 NYU/CodedVO); batch default: the layout's")
-                     ->check(CLI::PositiveNumber)
-                     ->capture_default_str();
-  f->bits_opt = command->add_option("--png-bits", f->png_bits, "PNG output bits per sample")
-                    ->check(CLI::IsMember({8, 16}))
-                    ->capture_default_str();
-  f->noise_opt = command->add_option("--noise", f->noise, "sensor noise model (default off)")
-                     ->check(CLI::IsMember({"none", "gaussian", "poisson-gaussian"}))
-                     ->capture_default_str();
-  f->sigma_opt = command
-                     ->add_option("--noise-sigma", f->noise_sigma,
-                                  "gaussian noise: standard deviation, full-scale units (1 = "
-                                  "white, linear)")
-                     ->capture_default_str();
-  f->well_opt = command
-                    ->add_option("--full-well-electrons", f->full_well,
-                                 "poisson-gaussian noise: electrons at full scale (e-)")
-                    ->capture_default_str();
-  f->read_opt = command
-                    ->add_option("--read-noise-electrons", f->read_noise,
-                                 "poisson-gaussian noise: read noise standard deviation (e-)")
-                    ->capture_default_str();
-  f->seed_opt =
-      command->add_option("--seed", f->seed, "noise seed; noise depends only on (seed, frame stem)")
-          ->capture_default_str();
-  f->fft_opt = command
-                   ->add_option("--fft-size", f->fft_size,
-                                "tile FFT size in pixels (0: automatic, 64 for 23x23 PSFs)")
-                   ->check(CLI::NonNegativeNumber)
-                   ->capture_default_str();
+  f->options = std::make_unique<OptionFlags<optics::CodeFrameOptions>>(
+      command, optics::CodeFrameOptions::Table());
   command
       ->add_option("--fft-planning", f->fft_planning,
                    "FFTW planning: estimate, measure (about 1 s more, faster frames), or auto "

@@ -60,18 +60,23 @@ void AddTrajectoryFlags(CLI::App* command, TrajectoryFlags* flags, const std::st
   command->add_option("--label", flags->label, "Row name of this run in tables (info.label)");
 }
 
-nlohmann::json TrajectoryInfo(const TrajectoryFlags& flags, const Trajectory& gt,
-                              const Trajectory& est) {
-  nlohmann::json info = {{"gt", flags.gt.string()},
-                         {"est", flags.est.string()},
-                         {"align", flags.align},
-                         {"max_diff_s", flags.max_diff_s},
-                         {"offset_s", flags.offset_s},
-                         {"icl_nuim", flags.icl_nuim},
-                         {"gt_nanoseconds", gt.nanoseconds_converted},
-                         {"est_nanoseconds", est.nanoseconds_converted}};
-  if (!flags.label.empty()) info["label"] = flags.label;
-  return info;
+RunRecord TrajectoryRecord(const std::string& stage, const TrajectoryFlags& flags,
+                           const Trajectory& gt, const Trajectory& est,
+                           const nlohmann::json& stats) {
+  RunRecord record;
+  record.stage = stage;
+  record.label = flags.label;
+  record.inputs = {{"gt", flags.gt.string()},
+                   {"est", flags.est.string()},
+                   {"gt_nanoseconds", gt.nanoseconds_converted},
+                   {"est_nanoseconds", est.nanoseconds_converted}};
+  record.options = {{"align", flags.align},
+                    {"max_diff_s", flags.max_diff_s},
+                    {"offset_s", flags.offset_s},
+                    {"icl_nuim", flags.icl_nuim}};
+  record.outputs = {flags.record.string()};
+  record.stats = stats;
+  return record;
 }
 
 std::string AssociationText(const AssociationReport& r) {
@@ -133,8 +138,7 @@ void RunAte(const TrajectoryFlags& flags, const CommandContext& context) {
                      StatsText(ate.stats, "m");
   if (options.align == AlignmentMode::kSim3) text += "  scale   " + Num(ate.alignment.scale) + "\n";
   if (!flags.record.empty()) {
-    RunRecord record{TrajectoryInfo(flags, gt, est), stats};
-    record.info["stage"] = "eval ate";
+    const RunRecord record = TrajectoryRecord("eval ate", flags, gt, est, stats);
     WriteRunRecord(flags.record, context.command_line, record);
   }
   Emit(flags.json, stats, text);
@@ -178,11 +182,10 @@ void RunRpe(const RpeFlags& flags, const CommandContext& context) {
       "translation:\n" + StatsText(rpe.translation_m, "m") + "rotation:\n" +
       StatsText(rpe.rotation_deg, "deg");
   if (!flags.trajectory.record.empty()) {
-    RunRecord record{TrajectoryInfo(flags.trajectory, gt, est), stats};
-    record.info["stage"] = "eval rpe";
-    record.info["delta"] = flags.delta;
-    record.info["delta_unit"] = flags.delta_unit;
-    record.info["all_pairs"] = flags.all_pairs;
+    RunRecord record = TrajectoryRecord("eval rpe", flags.trajectory, gt, est, stats);
+    record.options["delta"] = flags.delta;
+    record.options["delta_unit"] = flags.delta_unit;
+    record.options["all_pairs"] = flags.all_pairs;
     WriteRunRecord(flags.trajectory.record, context.command_line, record);
   }
   Emit(flags.trajectory.json, stats, text);
@@ -231,22 +234,24 @@ void RunDepth(const DepthFlags& flags, const CommandContext& context) {
   stats["frames_without_valid_pixels"] = result.frames_without_valid_pixels;
   stats["averaging"] = "per-frame mean";
   stats["pooled"] = DepthMetricsJson(result.pooled);
-  nlohmann::json info = {{"stage", "eval depth"},
-                         {"gt", flags.gt.string()},
-                         {"pred", flags.pred.string()},
-                         {"max_depth_m", flags.max_depth_m},
-                         {"gt_depth_scale", options.gt_depth_scale},
-                         {"pred_depth_scale", options.pred_depth_scale},
-                         {"icl_nuim", flags.icl_nuim}};
-  if (!flags.label.empty()) info["label"] = flags.label;
+  RunRecord record;
+  record.stage = "eval depth";
+  record.label = flags.label;
+  record.inputs = {{"gt", flags.gt.string()}, {"pred", flags.pred.string()}};
+  record.options = {{"max_depth_m", flags.max_depth_m},
+                    {"gt_depth_scale", options.gt_depth_scale},
+                    {"pred_depth_scale", options.pred_depth_scale},
+                    {"icl_nuim", flags.icl_nuim}};
+  record.stats = stats;
   if (!flags.per_frame.empty()) WriteTextFileAtomically(flags.per_frame, DepthPerFrameCsv(result));
   const fs::path record_path =
       !flags.record.empty()
           ? flags.record
           : (!flags.per_frame.empty() ? RecordPathFor(flags.per_frame) : fs::path());
   if (!record_path.empty()) {
-    if (!flags.per_frame.empty()) info["per_frame_csv"] = flags.per_frame.string();
-    WriteRunRecord(record_path, context.command_line, RunRecord{info, stats});
+    if (!flags.per_frame.empty()) record.outputs.push_back(flags.per_frame.string());
+    record.outputs.push_back(record_path.string());
+    WriteRunRecord(record_path, context.command_line, record);
   }
   const DepthMetrics& m = result.mean;
   char text[1024];

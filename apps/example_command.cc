@@ -69,8 +69,9 @@ void RunExample(const ExampleFlags& flags, const CommandContext& context) {
   WriteSequenceIndex(folder.root, poses);
   WriteSequenceCamera(folder.CameraJson(), ExampleCamera(flags.frame));
   RunRecord record;
-  record.info["stage"] = "example";
-  record.info["options"] = FrameOptionsJson(flags.frame);
+  record.stage = "example";
+  record.options = FrameOptionsJson(flags.frame);
+  record.outputs = {folder.root.string()};
   record.stats["frames"] = 1;
   WriteRunRecord(folder.root / "example.json", context.command_line, record);
   std::printf(

@@ -49,10 +49,13 @@ void RunTrajectoryPlot(const TrajectoryPlotFlags& flags, const CommandContext& c
     gt_positions.col(static_cast<int>(i)) = gt.poses[i].translation_m;
   std::vector<TrajectoryPlotSeries> series;
   RunRecord record;
-  record.info = {{"stage", "plot trajectory"}, {"gt", flags.gt.string()},
-                 {"align", flags.align},       {"max_diff_s", flags.max_diff_s},
-                 {"offset_s", flags.offset_s}, {"icl_nuim", flags.icl_nuim},
-                 {"out", flags.out.string()}};
+  record.stage = "plot trajectory";
+  record.inputs = {{"gt", flags.gt.string()}, {"est", nlohmann::json::array()}};
+  record.options = {{"align", flags.align},
+                    {"max_diff_s", flags.max_diff_s},
+                    {"offset_s", flags.offset_s},
+                    {"icl_nuim", flags.icl_nuim}};
+  record.outputs = {flags.out.string()};
   for (size_t i = 0; i < flags.est.size(); ++i) {
     const Trajectory est = LoadEstimate(flags.est[i]);
     const AteResult ate = ComputeAte(gt, est, options);
@@ -62,7 +65,7 @@ void RunTrajectoryPlot(const TrajectoryPlotFlags& flags, const CommandContext& c
     s.timestamps_s = ate.timestamps_s;
     s.ate_m = ate.errors_m;
     s.ate_rmse_m = ate.stats.rmse;
-    record.info["est"].push_back(flags.est[i].string());
+    record.inputs["est"].push_back(flags.est[i].string());
     record.stats["estimates"].push_back(
         {{"label", s.label}, {"ate_rmse", ate.stats.rmse}, {"pairs", ate.association.matched}});
     series.push_back(std::move(s));
@@ -178,13 +181,12 @@ void RunDepthPlot(const DepthPlotFlags& flags, const CommandContext& context) {
   }
   WriteDepthGrid(flags.out, columns, flags.grid);
   RunRecord record;
-  record.info = {{"stage", "plot depth"},
-                 {"gt", gt.string()},
-                 {"stems", stems},
-                 {"preds", flags.preds},
-                 {"min_depth_m", flags.grid.min_depth_m},
-                 {"max_depth_m", flags.grid.max_depth_m},
-                 {"out", flags.out.string()}};
+  record.stage = "plot depth";
+  record.inputs = {{"gt", gt.string()}, {"preds", flags.preds}};
+  record.options = {{"stems", stems},
+                    {"min_depth_m", flags.grid.min_depth_m},
+                    {"max_depth_m", flags.grid.max_depth_m}};
+  record.outputs = {flags.out.string()};
   record.stats["rows"] = static_cast<int>(stems.size());
   record.stats["columns"] = static_cast<int>(columns.size());
   WriteRunRecord(RecordPathFor(flags.out), context.command_line, record);

@@ -80,12 +80,13 @@ void RunPsf(const BankFlags& bank_flags, const PsfCommandFlags& flags,
     written.push_back(flags.sheet);
   }
   RunRecord record;
-  record.info["inputs"] = BankInputsJson(bank_flags);
-  record.info["options"] = {{"optics", options.ToJson()},
-                            {"sheet_scale", flags.sheet_options.scale},
-                            {"sheet_gap", flags.sheet_options.gap}};
-  record.info["bank_parameters"] = bank.parameters;
-  record.info["outputs"] = written;
+  record.stage = "psf";
+  record.inputs = BankInputsJson(bank_flags);
+  record.options = {{"optics", options.ToJson()},
+                    {"sheet_scale", flags.sheet_options.scale},
+                    {"sheet_gap", flags.sheet_options.gap}};
+  record.inputs["bank_parameters"] = bank.parameters;
+  record.outputs = written;
   record.stats = BankStats(bank);
   const std::filesystem::path record_path =
       std::filesystem::path(flags.out).replace_extension(".json");

@@ -91,14 +91,14 @@ void RunRender(RenderFlags f, const CommandContext& context) {
   const renderer::SequenceStats stats =
       renderer::RenderSequence(tracer, f.camera, poses, f.sequence, description);
   RunRecord record;
-  record.info["stage"] = "render";
-  record.info["scene"] = f.scene;
-  record.info["trajectory"] = f.trajectory;
-  record.info["camera"] = f.camera.Intrinsics().ToJson();
-  record.info["render"] = f.render.ToJson();
-  record.info["threads"] = f.render.threads;
-  record.info["shard"] = f.shard;
-  record.info["resume"] = f.sequence.resume;
+  record.stage = "render";
+  record.inputs = {{"scene", f.scene}, {"trajectory", f.trajectory}};
+  record.options = {{"camera", f.camera.Intrinsics().ToJson()},
+                    {"render", f.render.ToJson()},
+                    {"exposure", f.sequence.exposure},
+                    {"shard", f.shard},
+                    {"resume", f.sequence.resume}};
+  record.outputs = {f.sequence.out_dir.string()};
   record.stats = {{"frames", stats.frames},
                   {"shard_frames", stats.shard_frames},
                   {"rendered", stats.rendered},

@@ -63,11 +63,10 @@ void AddSceneCommand(CLI::App& app, const CommandContext& context) {
     const scenes::Scene s = Load(*exp);
     scenes::WriteGlb(s, exp->out);
     RunRecord record;
-    record.info["stage"] = "scene export";
-    record.info["source"] = exp->source;
-    record.info["seed"] = exp->options.seed;
-    record.info["scale"] = exp->options.scale;
-    record.info["out"] = exp->out.string();
+    record.stage = "scene export";
+    record.inputs = {{"scene", exp->source}};
+    record.options = {{"seed", exp->options.seed}, {"scale", exp->options.scale}};
+    record.outputs = {exp->out.string()};
     record.stats = Summary(s);
     std::filesystem::path rec = exp->out;
     rec.replace_extension(".json");

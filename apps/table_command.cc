@@ -38,12 +38,12 @@ void RunTable(const TableFlags& flags, const CommandContext& context) {
   }
   WriteTextFileAtomically(flags.out, table);
   RunRecord record;
-  record.info["stage"] = "table";
-  record.info["format"] = flags.format;
-  record.info["columns"] = flags.columns;
+  record.stage = "table";
+  record.options = {{"format", flags.format}, {"columns", flags.columns}};
+  record.inputs["records"] = nlohmann::json::array();
   for (const auto& path : flags.records)
-    record.info["sources"].push_back(path.string());
-  record.info["out"] = flags.out.string();
+    record.inputs["records"].push_back(path.string());
+  record.outputs = {flags.out.string()};
   record.stats["rows"] = static_cast<int>(records.size());
   WriteRunRecord(RecordPathFor(flags.out), context.command_line, record);
 }

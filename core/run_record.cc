@@ -3,6 +3,7 @@
 #include <ctime>
 
 #include "core/atomic_file.h"
+#include "core/error.h"
 
 #ifndef CODEDVO_VERSION
 #define CODEDVO_VERSION "unknown"
@@ -16,8 +17,13 @@ const char* CodedvoVersion() {
 
 void WriteRunRecord(const std::filesystem::path& path, const std::string& command,
                     const RunRecord& record) {
+  Ensure(!record.stage.empty(), path.string() + ": run record without a stage");
   nlohmann::json json;
-  json["info"] = record.info;
+  json["info"] = {{"stage", record.stage},
+                  {"inputs", record.inputs},
+                  {"options", record.options},
+                  {"outputs", record.outputs}};
+  if (!record.label.empty()) json["info"]["label"] = record.label;
   json["info"]["version"] = CodedvoVersion();
   if (!command.empty()) json["info"]["command"] = command;
   char stamp[32];

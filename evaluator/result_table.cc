@@ -146,15 +146,14 @@ void TableOptions::Check() const {
 }
 
 std::string RecordLabel(const ResultRecord& record) {
-  for (const char* key : {"label", "method"}) {
-    const auto it = record.info.find(key);
-    if (it != record.info.end() && it->is_string() && !it->get<std::string>().empty()) {
-      return it->get<std::string>();
-    }
-  }
-  const auto est = record.info.find("est");
-  if (est != record.info.end() && est->is_string()) {
-    return std::filesystem::path(est->get<std::string>()).stem().string();
+  const auto label = record.info.find("label");
+  if (label != record.info.end() && label->is_string() && !label->get<std::string>().empty())
+    return label->get<std::string>();
+  const auto inputs = record.info.find("inputs");
+  if (inputs != record.info.end() && inputs->is_object()) {
+    const auto est = inputs->find("est");
+    if (est != inputs->end() && est->is_string())
+      return std::filesystem::path(est->get<std::string>()).stem().string();
   }
   return record.path.stem().string();
 }

@@ -35,8 +35,8 @@ struct TableOptions {
   void Check() const;
 };
 
-// The row label of a record: info.label, else info.method, else the stem of info.est, else the
-// record file's stem.
+// The row label of a record: info.label, else the stem of info.inputs.est, else the record
+// file's stem.
 std::string RecordLabel(const ResultRecord& record);
 
 // The table text. A missing or non-numeric cell is "-". Markdown and LaTeX escape their special

@@ -8,7 +8,6 @@
 #include "core/depth_io.h"
 #include "core/error.h"
 #include "core/image_io.h"
-#include "core/json_fields.h"
 #include "core/srgb.h"
 
 namespace codedvo::optics {
@@ -79,43 +78,54 @@ void CodeFrameOptions::Check() const {
          "PNG bits must be 8 or 16, got " + std::to_string(png_bits));
 }
 
+OptionTable<CodeFrameOptions> CodeFrameOptions::Table() {
+  using O = CodeFrameOptions;
+  OptionTable<O> t;
+  t.AddChoice<CodingModel>(
+      "model", [](O& o) -> CodingModel& { return o.simulation.model; }, ParseCodingModel,
+      CodingModelName, {"linear", "layered"}, "image formation model");
+  t.AddChoice<BorderMode>(
+      "border", [](O& o) -> BorderMode& { return o.simulation.border; }, ParseBorderMode,
+      BorderModeName, {"zero", "reflect"}, "values outside the image");
+  t.AddAt<int>(
+      "fft_size", [](O& o) -> int& { return o.simulation.fft_size; },
+      "tile FFT size in pixels (0: automatic, 64 for 23x23 PSFs)");
+  t.AddChoice<Colorspace>(
+      "colorspace", [](O& o) -> Colorspace& { return o.colorspace; }, ParseColorspace,
+      ColorspaceName, {"srgb", "srgb-as-linear"},
+      "srgb: linearise 8/16-bit PNG inputs and sRGB-encode PNG outputs; srgb-as-linear: blur raw "
+      "code values like CodedVO");
+  t.AddChoice<InvalidDepthPolicy>(
+      "invalid_depth", [](O& o) -> InvalidDepthPolicy& { return o.invalid_depth; },
+      ParseInvalidDepthPolicy, InvalidDepthPolicyName, {"error", "far", "near"},
+      "depth 0, negative, NaN or inf: error, or map to the far / near layer");
+  t.Add("depth_scale", &O::depth_scale,
+        "integer depth PNGs: code values per metre (5000 ICL-NUIM/TUM, 1000 NYU/CodedVO); batch "
+        "default: the layout's");
+  t.Add("png_bits", &O::png_bits, "PNG output bits per sample, 8 or 16");
+  t.AddChoice<NoiseModel>(
+      "noise.model", [](O& o) -> NoiseModel& { return o.noise.model; }, ParseNoiseModel,
+      NoiseModelName, {"none", "gaussian", "poisson-gaussian"}, "sensor noise model",
+      {"noise"});
+  t.AddAt<double>(
+      "noise.sigma", [](O& o) -> double& { return o.noise.gaussian_sigma; },
+      "gaussian noise: standard deviation, full-scale units (1 = white, linear)",
+      {"noise-sigma"});
+  t.AddAt<double>(
+      "noise.full_well_electrons", [](O& o) -> double& { return o.noise.full_well_electrons; },
+      "poisson-gaussian noise: electrons at full scale (e-)");
+  t.AddAt<double>(
+      "noise.read_noise_electrons", [](O& o) -> double& { return o.noise.read_noise_electrons; },
+      "poisson-gaussian noise: read noise standard deviation (e-)");
+  t.AddAt<uint64_t>(
+      "noise.seed", [](O& o) -> uint64_t& { return o.noise.seed; },
+      "noise seed; noise depends only on (seed, frame stem)", {"seed"});
+  return t;
+}
+
 void CodeFrameOptions::ReadJson(const nlohmann::json& object, const std::string& context) {
-  Ensure(object.is_object(), context + ": expected a JSON object");
-  JsonFields fields(object, context);
-  std::string model = CodingModelName(simulation.model);
-  std::string border = BorderModeName(simulation.border);
-  std::string space = ColorspaceName(colorspace);
-  std::string invalid = InvalidDepthPolicyName(invalid_depth);
-  fields.Get("model", &model);
-  fields.Get("border", &border);
-  fields.Get("fft_size", &simulation.fft_size);
-  fields.Get("colorspace", &space);
-  fields.Get("invalid_depth", &invalid);
-  fields.Get("depth_scale", &depth_scale);
-  fields.Get("png_bits", &png_bits);
-  if (fields.Has("noise")) {
-    const nlohmann::json noise_object = fields.Object("noise");
-    Ensure(noise_object.is_object(), context + ": noise must be an object");
-    JsonFields noise_fields(noise_object, context + ": noise");
-    std::string noise_model = NoiseModelName(noise.model);
-    noise_fields.Get("model", &noise_model);
-    noise_fields.Get("sigma", &noise.gaussian_sigma);
-    noise_fields.Get("full_well_electrons", &noise.full_well_electrons);
-    noise_fields.Get("read_noise_electrons", &noise.read_noise_electrons);
-    noise_fields.Get("seed", &noise.seed);
-    noise_fields.Finish();
-    try {
-      noise.model = ParseNoiseModel(noise_model);
-    } catch (const Error& e) {
-      throw Error(context + ": " + e.what());
-    }
-  }
-  fields.Finish();
+  Table().ReadJson(object, context, this);
   try {
-    simulation.model = ParseCodingModel(model);
-    simulation.border = ParseBorderMode(border);
-    colorspace = ParseColorspace(space);
-    invalid_depth = ParseInvalidDepthPolicy(invalid);
     Check();
   } catch (const Error& e) {
     throw Error(context + ": " + e.what());
@@ -123,19 +133,7 @@ void CodeFrameOptions::ReadJson(const nlohmann::json& object, const std::string&
 }
 
 nlohmann::json CodeFrameOptions::ToJson() const {
-  return {{"model", CodingModelName(simulation.model)},
-          {"border", BorderModeName(simulation.border)},
-          {"fft_size", simulation.fft_size},
-          {"colorspace", ColorspaceName(colorspace)},
-          {"invalid_depth", InvalidDepthPolicyName(invalid_depth)},
-          {"depth_scale", depth_scale},
-          {"png_bits", png_bits},
-          {"noise",
-           {{"model", NoiseModelName(noise.model)},
-            {"sigma", noise.gaussian_sigma},
-            {"full_well_electrons", noise.full_well_electrons},
-            {"read_noise_electrons", noise.read_noise_electrons},
-            {"seed", noise.seed}}}};
+  return Table().ToJson(*this);
 }
 
 Image ReadLinearRgb(const std::filesystem::path& path, Colorspace colorspace, bool* was_integer) {

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/image.h"
+#include "core/option_table.h"
 #include "optics/coded_image.h"
 #include "optics/layer_scene.h"
 #include "optics/psf_bank.h"
@@ -48,6 +49,8 @@ struct CodeFrameOptions {
   // errors naming the key and context. Missing keys keep the values already in *this.
   void ReadJson(const nlohmann::json& object, const std::string& context);
   nlohmann::json ToJson() const;
+  // The one binding of every field: JSON key, help and CLI flag.
+  static OptionTable<CodeFrameOptions> Table();
 };
 
 // The input files of one frame.

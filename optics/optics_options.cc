@@ -76,24 +76,35 @@ void OpticsOptions::Check() const {
   }
 }
 
+OptionTable<OpticsOptions> OpticsOptions::Table() {
+  using O = OpticsOptions;
+  OptionTable<O> t;
+  t.Add("wavelengths_m", &O::wavelengths_m, "wavelengths of R, G, B, nanometres",
+        {"wavelengths-nm", 1e-9});
+  t.Add("reference_wavelength_m", &O::reference_wavelength_m,
+        "wavelength at which the defocus phase is defined, nanometres",
+        {"reference-wavelength-nm", 1e-9});
+  t.Add("refractive_index", &O::refractive_index, "refractive index of the mask material");
+  t.Add("focal_length_m", &O::focal_length_m, "lens focal length f, millimetres",
+        {"focal-length-mm", 1e-3});
+  t.Add("f_number", &O::f_number, "f-number N; aperture radius = f / (2 N)");
+  t.Add("focus_distance_m", &O::focus_distance_m, "distance the lens is focused at, metres");
+  t.Add("depth_min_m", &O::depth_min_m, "nearest depth sample, metres");
+  t.Add("depth_max_m", &O::depth_max_m, "farthest depth sample, metres");
+  t.Add("depth_count", &O::depth_count, "number of depth samples, linspace(min, max, count)");
+  t.Add("depths_m", &O::depths_m,
+        "explicit, increasing depth samples in metres (overrides min/max/count)");
+  t.Add("grid_sizes", &O::grid_sizes,
+        "FFT grid per channel R G B, samples (pupil zero-padded to it)");
+  t.Add("pupil_samples", &O::pupil_samples, "pupil grid samples per side, N");
+  t.Add("pupil_extent", &O::pupil_extent, "pupil grid half-width, aperture radii");
+  t.Add("kernel_size", &O::kernel_size, "PSF kernel side after centre crop, odd, pixels");
+  return t;
+}
+
 OpticsOptions OpticsOptions::FromJson(const nlohmann::json& object, const std::string& context) {
   OpticsOptions options;
-  JsonFields fields(object, context);
-  fields.Get("wavelengths_m", &options.wavelengths_m);
-  fields.Get("reference_wavelength_m", &options.reference_wavelength_m);
-  fields.Get("refractive_index", &options.refractive_index);
-  fields.Get("focal_length_m", &options.focal_length_m);
-  fields.Get("f_number", &options.f_number);
-  fields.Get("focus_distance_m", &options.focus_distance_m);
-  fields.Get("depth_min_m", &options.depth_min_m);
-  fields.Get("depth_max_m", &options.depth_max_m);
-  fields.Get("depth_count", &options.depth_count);
-  fields.Get("depths_m", &options.depths_m);
-  fields.Get("grid_sizes", &options.grid_sizes);
-  fields.Get("pupil_samples", &options.pupil_samples);
-  fields.Get("pupil_extent", &options.pupil_extent);
-  fields.Get("kernel_size", &options.kernel_size);
-  fields.Finish();
+  Table().ReadJson(object, context, &options);
   try {
     options.Check();
   } catch (const Error& e) {
@@ -103,20 +114,7 @@ OpticsOptions OpticsOptions::FromJson(const nlohmann::json& object, const std::s
 }
 
 nlohmann::json OpticsOptions::ToJson() const {
-  return {{"wavelengths_m", wavelengths_m},
-          {"reference_wavelength_m", reference_wavelength_m},
-          {"refractive_index", refractive_index},
-          {"focal_length_m", focal_length_m},
-          {"f_number", f_number},
-          {"focus_distance_m", focus_distance_m},
-          {"depth_min_m", depth_min_m},
-          {"depth_max_m", depth_max_m},
-          {"depth_count", depth_count},
-          {"depths_m", depths_m},
-          {"grid_sizes", grid_sizes},
-          {"pupil_samples", pupil_samples},
-          {"pupil_extent", pupil_extent},
-          {"kernel_size", kernel_size}};
+  return Table().ToJson(*this);
 }
 
 }  // namespace codedvo::optics

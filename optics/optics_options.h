@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/option_table.h"
+
 namespace codedvo::optics {
 
 struct OpticsOptions {
@@ -56,6 +58,9 @@ struct OpticsOptions {
   static OpticsOptions FromJson(const nlohmann::json& object, const std::string& context);
   // All fields, as FromJson reads them.
   nlohmann::json ToJson() const;
+  // The one binding of every field: JSON key, help, CLI flag and its unit (the CLI shows
+  // wavelengths in nanometres and the focal length in millimetres).
+  static OptionTable<OpticsOptions> Table();
 };
 
 }  // namespace codedvo::optics

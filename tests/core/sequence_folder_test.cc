@@ -6,7 +6,9 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/json_fields.h"
 #include "core/rgbd_frames.h"
+#include "core/run_record.h"
 #include "tests/core/test_dir.h"
 
 namespace codedvo {
@@ -146,6 +148,35 @@ TEST(SequenceFolder, IndexFilesListEveryFrame) {
             std::string::npos);
   EXPECT_NE(ReadTextFile(dir / "rgb.txt").find("0.033333 rgb/000001.png\n"), std::string::npos);
   EXPECT_EQ(ReadTumTrajectory(dir / "groundtruth.txt").size(), 3u);
+}
+
+}  // namespace
+}  // namespace codedvo
+
+namespace codedvo {
+namespace {
+
+// Every run record has one layout: info.{stage, inputs, options, outputs, version, command,
+// time_utc} and stats.
+TEST(RunRecord, HasOneLayout) {
+  testing::TempDir dir;
+  RunRecord record;
+  record.stage = "code";
+  record.label = "mine";
+  record.inputs = {{"dataset", "seq"}};
+  record.options = {{"model", "linear"}};
+  record.outputs = {"seq/Codedphasecam-27Linear"};
+  record.stats = {{"frames", 3}};
+  WriteRunRecord(dir / "r.json", "codedvo code --dataset seq", record);
+  const nlohmann::json json = ReadJsonFile((dir / "r.json").string());
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : json["info"].items())
+    keys.push_back(key);
+  EXPECT_EQ(keys, (std::vector<std::string>{"command", "inputs", "label", "options", "outputs",
+                                            "stage", "time_utc", "version"}));
+  EXPECT_EQ(json["info"]["version"], CodedvoVersion());
+  EXPECT_EQ(json["stats"]["frames"], 3);
+  EXPECT_THROW(WriteRunRecord(dir / "s.json", "", RunRecord{}), Error);
 }
 
 }  // namespace

@@ -11,10 +11,10 @@ namespace {
 
 std::vector<ResultRecord> Records() {
   ResultRecord a{"results/orb_kt0.json",
-                 {{"label", "ORB-SLAM2"}, {"est", "orb.txt"}},
+                 {{"label", "ORB-SLAM2"}, {"inputs", {{"est", "orb.txt"}}}},
                  {{"ate_rmse", 0.0123456}, {"pairs", 880}, {"scale", 1.0}, {"note", "x"}}};
   ResultRecord b{"results/ours_kt0.json",
-                 {{"est", "traj/coded_vo.txt"}},
+                 {{"inputs", {{"est", "traj/coded_vo.txt"}}}},
                  {{"ate_rmse", 0.00871}, {"pairs", 881}, {"ate_max", 0.02}}};
   return {a, b};
 }

@@ -97,8 +97,9 @@ TEST_F(CodeCli, SingleModeMatchesTheLibraryAndWritesARecord) {
   // --help lists the options with units and defaults.
   const CliResult help = RunCli("code --help");
   EXPECT_EQ(help.status, 0);
-  for (const char* text : {"--model", "--border", "--depth-scale", "code values per metre",
-                           "--invalid-depth", "--noise-sigma", "(e-)", "--dataset", "=linear"})
+  for (const char* text :
+       {"--model", "--border", "--depth-scale", "code values per metre", "--invalid-depth",
+        "--noise-sigma", "(e-)", "--dataset", "[default: linear]"})
     EXPECT_NE(help.output.find(text), std::string::npos) << text;
 }
 
@@ -403,6 +404,34 @@ TEST_F(CodeCli, BothModelsSaturateTheSameWindow) {
   EXPECT_GT(FarFrom(layered, clipped, 80, 2), area / 10);
 }
 
+// Every coding option has one flag, from CodeFrameOptions::Table(), with its allowed values.
+TEST_F(CodeCli, HelpHasAFlagPerCodingOption) {
+  const CliResult r = RunCli("code --help");
+  ASSERT_EQ(r.status, 0);
+  const auto table = optics::CodeFrameOptions::Table();
+  for (const auto& field : table.fields())
+    EXPECT_NE(r.output.find("--" + field.FlagName() + " "), std::string::npos) << field.key;
+  EXPECT_NE(r.output.find("poisson-gaussian"), std::string::npos);
+  EXPECT_NE(r.output.find("[default: 5000]"), std::string::npos);
+  // Flags override the config file, which overrides the defaults.
+  WriteText(dir_ / "c.json", R"({"model": "layered", "noise": {"model": "gaussian", "seed": 4}})");
+  const fs::path data = MakeRgbdFolder(dir_ / "cfg", {"000000"}, ".exr", 1);
+  ASSERT_EQ(RunCli("code --dataset " + data.string() + " --code-config " +
+                   (dir_ / "c.json").string() + " --seed 9" + Bank())
+                .status,
+            0);
+  const nlohmann::json options =
+      ReadRecord(data / "Codedphasecam-27Layered.json")["info"]["options"];
+  EXPECT_EQ(options["noise"]["model"], "gaussian");
+  EXPECT_EQ(options["noise"]["seed"], 9);
+  EXPECT_EQ(options["border"], "zero");
+  WriteText(dir_ / "bad.json", R"({"noise": {"sigmma": 1}})");
+  const CliResult bad = RunCli("code --dataset " + data.string() + " --code-config " +
+                               (dir_ / "bad.json").string() + Bank());
+  EXPECT_NE(bad.output.find("bad.json: unknown key 'noise.sigmma'"), std::string::npos)
+      << bad.output;
+}
+
 // `codedvo example` writes a sequence folder: camera.json (read back by core) and the TUM index,
 // so `code --dataset` detects it as one.
 TEST_F(CodeCli, ExampleWritesASequenceFolder) {
@@ -413,6 +442,10 @@ TEST_F(CodeCli, ExampleWritesASequenceFolder) {
   EXPECT_EQ(camera.frames, 1);
   EXPECT_TRUE(fs::exists(seq / "associations.txt"));
   EXPECT_TRUE(fs::exists(seq / "groundtruth.txt"));
+  const nlohmann::json info = ReadRecord(seq / "example.json")["info"];
+  EXPECT_EQ(info["stage"], "example");
+  EXPECT_EQ(info["options"]["width"], 48);
+  EXPECT_EQ(info["outputs"][0], seq.string());
   const CliResult r = RunCli("code --dataset " + seq.string() + Bank());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(ReadRecord(seq / "Codedphasecam-27Linear.json")["info"]["inputs"]["layout"],

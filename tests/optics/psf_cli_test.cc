@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/json_fields.h"
+#include "optics/optics_options.h"
 #include "optics/psf_bank_io.h"
 #include "tests/core/test_dir.h"
 #include "tests/optics/optics_test_util.h"
@@ -89,6 +90,10 @@ TEST(PsfCli, HelpListsEveryOptionWithUnitAndDefault) {
                            "--kernel-size"}) {
     EXPECT_NE(run.output.find(text), std::string::npos) << text;
   }
+  // The flags come from the options' one table: every field has its flag.
+  const auto table = optics::OpticsOptions::Table();
+  for (const auto& field : table.fields())
+    EXPECT_NE(run.output.find("--" + field.FlagName() + " "), std::string::npos) << field.key;
 }
 
 TEST(PsfCli, FlagsOverrideConfigOverrideDefaults) {

@@ -1,0 +1,106 @@
+#include "core/option_table.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "tests/test_util.h"
+
+namespace codedvo {
+namespace {
+
+enum class Mode { kFast, kExact };
+
+struct Inner {
+  double sigma = 0.5;
+  uint64_t seed = 7;
+};
+
+struct Toy {
+  double length_m = 0.05;
+  int count = 3;
+  std::array<double, 2> pair_m = {1e-9, 2e-9};
+  std::vector<int> sizes;
+  Mode mode = Mode::kFast;
+  Inner inner;
+};
+
+Mode ParseMode(const std::string& name) {
+  if (name == "fast") return Mode::kFast;
+  if (name == "exact") return Mode::kExact;
+  throw Error("mode '" + name + "' is not one of fast, exact");
+}
+
+std::string ModeName(Mode mode) {
+  return mode == Mode::kExact ? "exact" : "fast";
+}
+
+OptionTable<Toy> Table() {
+  OptionTable<Toy> t;
+  t.Add("length_m", &Toy::length_m, "a length, millimetres", {"length-mm", 1e-3});
+  t.Add("count", &Toy::count, "a count");
+  t.Add("pair_m", &Toy::pair_m, "two lengths");
+  t.Add("sizes", &Toy::sizes, "sizes");
+  t.AddChoice<Mode>(
+      "mode", [](Toy& o) -> Mode& { return o.mode; }, ParseMode, ModeName, {"fast", "exact"},
+      "mode");
+  t.AddAt<double>(
+      "inner.sigma", [](Toy& o) -> double& { return o.inner.sigma; }, "sigma");
+  t.AddAt<uint64_t>("inner.seed", [](Toy& o) -> uint64_t& { return o.inner.seed; }, "seed",
+                    {"seed"});
+  return t;
+}
+
+TEST(OptionTable, WritesAndReadsEveryFieldNested) {
+  Toy toy;
+  toy.count = 9;
+  toy.sizes = {4, 5};
+  toy.mode = Mode::kExact;
+  toy.inner.seed = 42;
+  const nlohmann::json json = Table().ToJson(toy);
+  EXPECT_EQ(json["count"], 9);
+  EXPECT_EQ(json["mode"], "exact");
+  EXPECT_EQ(json["inner"]["seed"], 42);
+  EXPECT_EQ(json["pair_m"].size(), 2u);
+  Toy back;
+  Table().ReadJson(json, "toy.json", &back);
+  EXPECT_EQ(Table().ToJson(back), json);
+  // Missing keys keep their values.
+  Toy partial;
+  Table().ReadJson({{"inner", {{"sigma", 2.0}}}}, "toy.json", &partial);
+  EXPECT_EQ(partial.inner.sigma, 2.0);
+  EXPECT_EQ(partial.inner.seed, 7u);
+  EXPECT_EQ(partial.count, 3);
+}
+
+TEST(OptionTable, BadKeysAndValuesNameTheKey) {
+  Toy toy;
+  const auto read = [&](const nlohmann::json& json) {
+    return testing::ErrorOf([&] { Table().ReadJson(json, "toy.json", &toy); });
+  };
+  EXPECT_EQ(read({{"cuont", 1}}), "toy.json: unknown key 'cuont'");
+  EXPECT_EQ(read({{"inner", {{"sigam", 1}}}}), "toy.json: unknown key 'inner.sigam'");
+  EXPECT_EQ(read({{"inner", 3}}), "toy.json: key 'inner' must be an object");
+  EXPECT_NE(read({{"count", "many"}}).find("toy.json: key 'count' has the wrong type"),
+            std::string::npos);
+  EXPECT_EQ(read({{"mode", "slow"}}),
+            "toy.json: key 'mode': mode 'slow' is not one of fast, exact");
+}
+
+TEST(OptionTable, FieldsCarryTheirFlagAndKind) {
+  const OptionTable<Toy> t = Table();
+  ASSERT_EQ(t.fields().size(), 7u);
+  EXPECT_EQ(t.fields()[0].FlagName(), "length-mm");
+  EXPECT_EQ(t.fields()[0].flag.scale, 1e-3);
+  EXPECT_EQ(t.fields()[1].FlagName(), "count");
+  EXPECT_EQ(t.fields()[1].kind, OptionKind::kInteger);
+  EXPECT_EQ(t.fields()[2].kind, OptionKind::kNumberList);
+  EXPECT_EQ(t.fields()[2].list_size, 2u);
+  EXPECT_EQ(t.fields()[3].kind, OptionKind::kIntegerList);
+  EXPECT_EQ(t.fields()[3].list_size, 0u);
+  EXPECT_EQ(t.fields()[4].choices, (std::vector<std::string>{"fast", "exact"}));
+  EXPECT_EQ(t.fields()[5].FlagName(), "sigma");
+  EXPECT_EQ(t.fields()[6].FlagName(), "seed");
+}
+
+}  // namespace
+}  // namespace codedvo
