@@ -1,9 +1,9 @@
-# core: errors, images and their files, strict JSON options, atomic writes, threads, progress,
-# run records. Every module may use it; it uses no other module.
+# core: errors, images and their files, deep layer files, strict JSON options, atomic writes,
+# threads, progress, run records. Every module may use it; it uses no other module.
 codedvo_library(codedvo_core
   SOURCES
-    atomic_file.cc depth_io.cc depth_layers.cc error.cc image.cc image_io.cc json_fields.cc npy.cc parallel.cc
+    atomic_file.cc deep_layers.cc depth_io.cc depth_layers.cc error.cc image.cc image_io.cc json_fields.cc npy.cc parallel.cc
     progress.cc rgbd_frames.cc run_record.cc synthetic_rgbd.cc trajectory.cc tum_index.cc
   DEPS nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads
-  PRIVATE_DEPS PkgConfig::OIIO)
+  PRIVATE_DEPS PkgConfig::OIIO OpenEXR::OpenEXR)
 target_compile_definitions(codedvo_core PRIVATE CODEDVO_VERSION="${PROJECT_VERSION}")

@@ -121,6 +121,21 @@ Image ReadImage(const std::filesystem::path& path, ImageFileInfo* info) {
   ThrowFileError(path, "unsupported image extension '" + ext + "' (use .png, .exr or .npy)");
 }
 
+void ReadImageSize(const std::filesystem::path& path, int* width, int* height) {
+  const std::string ext = LowerExtension(path);
+  if (ext != ".png" && ext != ".exr") {
+    const Image image = ReadImage(path);
+    *width = image.width;
+    *height = image.height;
+    return;
+  }
+  if (!std::filesystem::exists(path)) ThrowFileError(path, "file not found");
+  auto input = OIIO::ImageInput::open(path.string());
+  if (!input) ThrowFileError(path, "cannot read image: " + OIIO::geterror());
+  *width = input->spec().width;
+  *height = input->spec().height;
+}
+
 Image SelectChannels(const Image& image, const ImageFileInfo& info,
                      const std::vector<std::string>& names, const std::filesystem::path& path) {
   std::vector<int> indices;

@@ -23,6 +23,10 @@ struct ImageFileInfo {
 // corrupt or of another format.
 Image ReadImage(const std::filesystem::path& path, ImageFileInfo* info = nullptr);
 
+// Width and height of an image file (.png, .exr: header only; .npy: the whole array). Throws as
+// ReadImage.
+void ReadImageSize(const std::filesystem::path& path, int* width, int* height);
+
 // Returns the channels of image named in names, in that order. Throws naming path and the first
 // missing channel.
 Image SelectChannels(const Image& image, const ImageFileInfo& info,

@@ -50,6 +50,19 @@ TEST(ImageIo, Png16AndExrKeepPrecision) {
   }
 }
 
+TEST(ImageIo, ReadImageSizeReadsTheHeader) {
+  testing::TempDir dir;
+  for (const char* name : {"a.png", "a.exr", "a.npy"}) {
+    WriteImage(dir / name, Ramp(7, 5, 3));
+    int width = 0, height = 0;
+    ReadImageSize(dir / name, &width, &height);
+    EXPECT_EQ(width, 7) << name;
+    EXPECT_EQ(height, 5) << name;
+  }
+  int width = 0, height = 0;
+  EXPECT_THROW(ReadImageSize(dir / "missing.png", &width, &height), Error);
+}
+
 TEST(ImageIo, MissingAndCorruptFilesNameTheFile) {
   testing::TempDir dir;
   try {
