@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
+#include "core/deep_layers.h"
 #include "core/depth_io.h"
 #include "core/error.h"
 #include "core/image_io.h"
@@ -15,18 +15,6 @@ namespace {
 
 std::string SizeText(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
-}
-
-// Parses "<prefix>.<k>" into k; false if name has another form.
-bool ParseLayerChannel(const std::string& name, char* prefix, int* k) {
-  if (name.size() < 3 || name[1] != '.') return false;
-  for (size_t i = 2; i < name.size(); ++i) {
-    if (name[i] < '0' || name[i] > '9') return false;
-  }
-  if (name.size() > 8) return false;
-  *prefix = name[0];
-  *k = std::stoi(name.substr(2));
-  return true;
 }
 
 }  // namespace
@@ -130,58 +118,33 @@ Image ReadLinearRgb(const std::filesystem::path& path, Colorspace colorspace, bo
   return rgb;
 }
 
-LayerScene ReadLayerStack(const std::filesystem::path& path, int layer_count) {
-  ImageFileInfo info;
-  const Image raw = ReadImage(path, &info);
-  // Channel index of (prefix, layer), -1 if absent.
-  std::map<std::pair<char, int>, int> index;
-  for (size_t i = 0; i < info.channel_names.size(); ++i) {
-    char prefix = 0;
-    int k = 0;
-    if (!ParseLayerChannel(info.channel_names[i], &prefix, &k)) continue;
-    if (prefix != 'A' && prefix != 'R' && prefix != 'G' && prefix != 'B') continue;
-    if (k >= layer_count) {
-      ThrowFileError(path, "channel " + info.channel_names[i] + " names layer " +
-                               std::to_string(k) + " but the PSF bank has " +
-                               std::to_string(layer_count) + " layers");
-    }
-    index[{prefix, k}] = static_cast<int>(i);
+namespace {
+
+// The scene of deep layer file path's contents, after checking its depths and guard band.
+LayerScene SceneFromDeepLayers(DeepLayers deep, const std::filesystem::path& path,
+                               const std::vector<double>& depths_m, int guard_px) {
+  bool same = deep.layer_depths_m.size() == depths_m.size();
+  for (size_t i = 0; same && i < depths_m.size(); ++i)
+    same = std::abs(deep.layer_depths_m[i] - depths_m[i]) <= 1e-6 * depths_m[i];
+  if (!same) {
+    ThrowFileError(path, "was rendered for " + std::to_string(deep.layer_depths_m.size()) +
+                             " layer depths (codedvo:layer_depths_m) that differ from the PSF "
+                             "bank's " +
+                             std::to_string(depths_m.size()));
   }
-  const size_t pixels = raw.PixelCount();
-  std::vector<float> coverage(pixels * layer_count);
-  std::vector<float> radiance(pixels * layer_count * 3);
-  const char prefixes[4] = {'A', 'R', 'G', 'B'};
-  for (int k = 0; k < layer_count; ++k) {
-    int channel[4];
-    for (int j = 0; j < 4; ++j) {
-      auto it = index.find({prefixes[j], k});
-      if (it == index.end()) {
-        ThrowFileError(path, std::string("no channel ") + prefixes[j] + "." + std::to_string(k) +
-                                 " (a layer stack needs A.k R.k G.k B.k for k = 0.." +
-                                 std::to_string(layer_count - 1) + ")");
-      }
-      channel[j] = it->second;
-    }
-    for (size_t p = 0; p < pixels; ++p) {
-      const float a = raw.pixels[p * raw.channels + channel[0]];
-      if (!std::isfinite(a) || a < -1e-3f || a > 1.001f) {
-        ThrowFileError(path, "coverage A." + std::to_string(k) + " at pixel " + std::to_string(p) +
-                                 " is " + std::to_string(a) + ", outside [0, 1]");
-      }
-      coverage[static_cast<size_t>(k) * pixels + p] = std::clamp(a, 0.0f, 1.0f);
-      for (int c = 0; c < 3; ++c) {
-        const float v = raw.pixels[p * raw.channels + channel[c + 1]];
-        if (!std::isfinite(v)) {
-          ThrowFileError(path, std::string("radiance ") + prefixes[c + 1] + "." +
-                                   std::to_string(k) + " is not finite at pixel " +
-                                   std::to_string(p));
-        }
-        radiance[(static_cast<size_t>(k) * pixels + p) * 3 + c] = v;
-      }
-    }
+  if (deep.guard_px != guard_px) {
+    ThrowFileError(path, "has a guard band of " + std::to_string(deep.guard_px) +
+                             " px (codedvo:guard_px) but the frame's guard band is " +
+                             std::to_string(guard_px) + " px");
   }
-  return LayerScene::FromLayers(raw.width, raw.height, layer_count, std::move(coverage),
-                                std::move(radiance));
+  return LayerScene::FromDeepLayers(std::move(deep), static_cast<int>(depths_m.size()));
+}
+
+}  // namespace
+
+LayerScene ReadLayerStack(const std::filesystem::path& path, const std::vector<double>& depths_m,
+                          int guard_px) {
+  return SceneFromDeepLayers(ReadDeepLayers(path), path, depths_m, guard_px);
 }
 
 bool UsesLayerStack(const CodeFrameFiles& files, const CodeFrameOptions& options) {
@@ -193,22 +156,18 @@ LayerScene ReadFrameScene(const CodeFrameFiles& files, const CodeFrameOptions& o
   if (UsesLayerStack(files, options)) {
     const int guard = files.layers_guard_px;
     Ensure(guard >= 0, files.layers.string() + ": negative guard band");
-    LayerScene scene = ReadLayerStack(files.layers, bank.DepthCount());
-    if (scene.width() <= 2 * guard || scene.height() <= 2 * guard) {
-      ThrowFileError(files.layers, "layer stack is " + SizeText(scene.width(), scene.height()) +
-                                       ", too small for a guard band of " + std::to_string(guard) +
-                                       " pixels");
-    }
+    DeepLayers deep = ReadDeepLayers(files.layers);
     if (!files.rgb.empty() && std::filesystem::exists(files.rgb)) {
-      const Image rgb = ReadImage(files.rgb);
-      if (rgb.width + 2 * guard != scene.width() || rgb.height + 2 * guard != scene.height()) {
-        ThrowFileError(files.layers, "layer stack is " + SizeText(scene.width(), scene.height()) +
+      int width = 0, height = 0;
+      ReadImageSize(files.rgb, &width, &height);
+      if (width + 2 * guard != deep.width || height + 2 * guard != deep.height) {
+        ThrowFileError(files.layers, "layer stack is " + SizeText(deep.width, deep.height) +
                                          " but the RGB image " + files.rgb.string() + " is " +
-                                         SizeText(rgb.width, rgb.height) + " (guard band " +
+                                         SizeText(width, height) + " (guard band " +
                                          std::to_string(guard) + " pixels)");
       }
     }
-    return scene;
+    return SceneFromDeepLayers(std::move(deep), files.layers, bank.depths_m, guard);
   }
   Image rgb = ReadLinearRgb(files.rgb, options.colorspace);
   const Image depth = ReadDepth(files.depth, options.depth_scale);
@@ -224,10 +183,13 @@ LayerScene ReadFrameScene(const CodeFrameFiles& files, const CodeFrameOptions& o
 
 void ReadFrameSize(const CodeFrameFiles& files, const CodeFrameOptions& options, int* width,
                    int* height) {
-  const Image image = UsesLayerStack(files, options) || files.rgb.empty() ? ReadImage(files.layers)
-                                                                          : ReadImage(files.rgb);
-  *width = image.width;
-  *height = image.height;
+  if (UsesLayerStack(files, options) || files.rgb.empty()) {
+    const DeepLayers header = ReadDeepLayersHeader(files.layers);
+    *width = header.width;
+    *height = header.height;
+    return;
+  }
+  ReadImageSize(files.rgb, width, height);
 }
 
 void WriteCodedImage(const std::filesystem::path& path, const Image& linear,

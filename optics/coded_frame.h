@@ -3,14 +3,15 @@
 // linearised (IEC 61966-2-1) before blurring, PNG outputs are sRGB-encoded and rounded; EXR and
 // .npy are linear both ways. Colorspace kSrgbAsLinear applies no transfer function anywhere,
 // which reproduces CodedVO's blurring of raw 8-bit values (but rounds, not truncates).
-// Layer stacks (sequence folder layers/NNNNNN.exr): channels A.k (coverage) and R.k G.k B.k
-// (mean radiance of the samples in layer k, linear) for every bank layer k = 0..D-1, nearest
-// first; see layer_scene.h.
+// Layer stacks (sequence folder layers/NNNNNN.exr) are deep OpenEXR files (core/deep_layers.h):
+// per pixel one sample per occupied bank layer, near to far, in OpenEXR's deep convention; they
+// are read sparsely into a sampled LayerScene (layer_scene.h). Dense stacks are an error.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -67,9 +68,12 @@ struct CodeFrameFiles {
 Image ReadLinearRgb(const std::filesystem::path& path, Colorspace colorspace,
                     bool* was_integer = nullptr);
 
-// Reads a layer stack with layer_count layers. Throws naming the file for a missing channel, a
-// layer index beyond the bank, or non-finite / out-of-range values.
-LayerScene ReadLayerStack(const std::filesystem::path& path, int layer_count);
+// Reads a deep layer file rendered for the bank depths depths_m (metres) with a guard band of
+// guard_px pixels. Throws naming the file if ReadDeepLayers does (missing channel, layer index
+// beyond the file's depths, bad values, unsorted samples, a dense file) or if its depths or guard
+// band differ from the given ones.
+LayerScene ReadLayerStack(const std::filesystem::path& path, const std::vector<double>& depths_m,
+                          int guard_px);
 
 // True when the frame is coded from its layer stack: files.layers is set and the model is
 // layered.

@@ -93,10 +93,12 @@ namespace {
 struct Workspace {
   FftwReal in, out_a, out_b, out_e;
   FftwComplex spectrum_in, spectrum_mask, spectrum_cum, product;
-  std::vector<float> mask;    // M_k over the tile's input region.
   std::vector<float> acc;     // Layered: S per output pixel of the tile, 3 channels.
   std::vector<long> source;   // Image pixel index per input-region sample, or -1.
   std::vector<char> present;  // Per layer: non-zero mask in the scanned region.
+  // Layered: the input region's layer samples bucketed by layer. Layer k's entries are
+  // [bucket[k], bucket[k + 1]): input-region index and source (labelled: pixel; sampled: sample).
+  std::vector<uint32_t> bucket, next, entry_index, entry_source;
 
   Workspace(int n, int spectrum_size, int valid, int layers)
       : in(static_cast<size_t>(n) * n),
@@ -107,10 +109,11 @@ struct Workspace {
         spectrum_mask(spectrum_size),
         spectrum_cum(spectrum_size),
         product(spectrum_size),
-        mask(static_cast<size_t>(n) * n),
         acc(static_cast<size_t>(valid) * valid * 3),
         source(static_cast<size_t>(n) * n),
-        present(layers) {}
+        present(layers),
+        bucket(layers + 1),
+        next(layers) {}
 };
 
 struct Tile {
@@ -129,7 +132,7 @@ class TileRunner {
       FindPresentInOutput(tile, ws);
       RunLinear(tile, ws);
     } else {
-      FindPresentInInput(ws);
+      GatherInput(ws);
       RunLayered(tile, ws);
     }
   }
@@ -150,19 +153,56 @@ class TileRunner {
     }
   }
 
-  void FindPresentInInput(Workspace* ws) const {
-    std::fill(ws->present.begin(), ws->present.end(), 0);
-    const size_t count = ws->source.size();
-    if (scene_.HasLabels()) {
-      for (size_t i = 0; i < count; ++i) {
-        if (ws->source[i] >= 0) ws->present[scene_.Label(ws->source[i])] = 1;
+  // Calls f(i, k, source) for every layer sample of the input region: labelled scenes give the
+  // pixel's label and the pixel, sampled scenes each of the pixel's samples.
+  template <typename F>
+  void ForEachInputSample(const Workspace& ws, const F& f) const {
+    const uint32_t count = static_cast<uint32_t>(ws.source.size());
+    for (uint32_t i = 0; i < count; ++i) {
+      const long p = ws.source[i];
+      if (p < 0) continue;
+      if (scene_.HasLabels()) {
+        f(i, static_cast<uint32_t>(scene_.Label(p)), static_cast<uint32_t>(p));
+        continue;
       }
-      return;
+      for (uint32_t s = scene_.SampleBegin(p); s < scene_.SampleEnd(p); ++s)
+        f(i, scene_.SampleLayer(s), s);
     }
+  }
+
+  // Buckets the input region's samples by layer (a counting sort) and marks the present layers.
+  void GatherInput(Workspace* ws) const {
+    std::vector<uint32_t>& bucket = ws->bucket;
+    std::fill(bucket.begin(), bucket.end(), 0);
+    ForEachInputSample(*ws, [&](uint32_t, uint32_t k, uint32_t) { ++bucket[k + 1]; });
     for (int k = 0; k < s_.layers; ++k) {
-      for (size_t i = 0; i < count && !ws->present[k]; ++i) {
-        if (ws->source[i] >= 0 && scene_.Mask(k, ws->source[i]) != 0) ws->present[k] = 1;
+      ws->present[k] = bucket[k + 1] > 0;
+      bucket[k + 1] += bucket[k];
+    }
+    ws->entry_index.resize(bucket.back());
+    ws->entry_source.resize(bucket.back());
+    std::copy(bucket.begin(), bucket.end() - 1, ws->next.begin());
+    ForEachInputSample(*ws, [&](uint32_t i, uint32_t k, uint32_t source) {
+      const uint32_t e = ws->next[k]++;
+      ws->entry_index[e] = i;
+      ws->entry_source[e] = source;
+    });
+  }
+
+  // in = 0 outside layer k's samples and M_k (channel c < 0) or M_k L_k channel c on them.
+  void ScatterLayer(int k, int c, const Workspace& ws, float* in) const {
+    std::fill(in, in + ws.source.size(), 0.0f);
+    const uint32_t begin = ws.bucket[k], end = ws.bucket[k + 1];
+    const float* shared = scene_.SharedRadiance();
+    for (uint32_t e = begin; e < end; ++e) {
+      const uint32_t source = ws.entry_source[e];
+      float v;
+      if (shared) {
+        v = c < 0 ? 1.0f : shared[static_cast<size_t>(source) * 3 + c];
+      } else {
+        v = c < 0 ? scene_.SampleCoverage(source) : scene_.SampleContribution(source, c);
       }
+      in[ws.entry_index[e]] = v;
     }
   }
 
@@ -175,9 +215,8 @@ class TileRunner {
           ws->present[scene_.Label(p)] = 1;
           continue;
         }
-        for (int k = 0; k < s_.layers; ++k) {
-          if (scene_.Mask(k, p) != 0) ws->present[k] = 1;
-        }
+        for (uint32_t s = scene_.SampleBegin(p); s < scene_.SampleEnd(p); ++s)
+          ws->present[scene_.SampleLayer(s)] = 1;
       }
     }
   }
@@ -211,25 +250,17 @@ class TileRunner {
   }
 
   void RunLayered(const Tile& tile, Workspace* ws) const {
-    const size_t count = ws->source.size();
     const int size = s_.spectrum_size;
     float* in = ws->in.data();
     std::fill(ws->acc.begin(), ws->acc.end(), 0.0f);
     std::memset(ws->spectrum_cum.data(), 0, sizeof(fftwf_complex) * size);
     for (int k = s_.layers - 1; k >= 0; --k) {  // Far to near.
       if (!ws->present[k]) continue;
-      for (size_t i = 0; i < count; ++i) {
-        const long p = ws->source[i];
-        ws->mask[i] = p >= 0 ? scene_.Mask(k, p) : 0.0f;
-      }
-      std::copy(ws->mask.begin(), ws->mask.end(), in);
+      ScatterLayer(k, -1, *ws, in);  // The plan may overwrite its input: refilled each time.
       s_.plan->Forward(in, ws->spectrum_mask.data());
       Accumulate(ws->spectrum_mask.data(), ws->spectrum_cum.data(), size);
       for (int c = 0; c < 3; ++c) {
-        for (size_t i = 0; i < count; ++i) {
-          const float m = ws->mask[i];
-          in[i] = m != 0 ? m * scene_.Radiance(k, ws->source[i], c) : 0.0f;
-        }
+        ScatterLayer(k, c, *ws, in);
         s_.plan->Forward(in, ws->spectrum_in.data());
         const fftwf_complex* h = s_.Spectrum(k, c);
         Multiply(ws->spectrum_in.data(), h, ws->product.data(), size);

@@ -100,9 +100,8 @@ Image SimulateDirect(const PsfBank& bank, const LayerScene& scene, const CodedIm
                 a += h * composite.pixels[q * 3 + c];
                 continue;
               }
-              const double m = scene.Mask(k, q);
-              a += h * m * scene.Radiance(k, q, c);
-              b += h * m;
+              a += h * scene.Contribution(k, q, c);
+              b += h * scene.Mask(k, q);
               e += h * cumulative[static_cast<size_t>(k) * scene.PixelCount() + q];
             }
           }

@@ -117,14 +117,6 @@ nlohmann::json RenderOptions::ToJson() const {
           {"wavelengths_nm", {610, 530, 470}}};
 }
 
-std::vector<std::string> LayerChannelNames(int layer_count) {
-  std::vector<std::string> names;
-  for (int k = 0; k < layer_count; ++k)
-    for (const char* c : {"A.", "R.", "G.", "B."})
-      names.push_back(c + std::to_string(k));
-  return names;
-}
-
 PathTracer::PathTracer(const scenes::Scene& scene, const RenderOptions& options)
     : scene_(scene), options_(options) {
   options_.Check();
@@ -175,6 +167,13 @@ PathTracer::PathTracer(const scenes::Scene& scene, const RenderOptions& options)
 }
 
 PathTracer::~PathTracer() = default;
+
+// The deep samples of one tile's pixels, in the order the tile visits them (row by row).
+struct TileSamples {
+  std::vector<uint32_t> layer;
+  std::vector<float> alpha;
+  std::vector<float> rgb;
+};
 
 // Traces the paths of one frame; holds the per-frame camera state.
 class Integrator {
@@ -423,8 +422,9 @@ class Integrator {
   Vec3f axis_[3];
 
  public:
-  // Renders one pixel into the frame buffers.
-  void Pixel(int x, int y, RenderedFrame* out, std::vector<float>* layer_acc,
+  // Renders one pixel into the frame buffers; appends its deep samples to *samples and stores
+  // their count in out->layers.sample_offsets[pixel + 1].
+  void Pixel(int x, int y, RenderedFrame* out, std::vector<float>* layer_acc, TileSamples* samples,
              uint64_t* rays_out) const {
     // Counted on this stack frame: the threads' totals share a cache line, and incrementing them
     // per ray made each increment a cache miss (a third of the shading time).
@@ -470,16 +470,72 @@ class Integrator {
     const float inv = 1.0f / opt_.spp;
     for (int c = 0; c < 3; ++c)
       out->linear.pixels[pixel * 3 + c] = sum[c] * inv;
-    for (int k = 0; k < layers; ++k) {
-      const float* acc = &(*layer_acc)[k * 4];
-      float* dst = &out->layers.pixels[pixel * 4 * layers + k * 4];
-      dst[0] = acc[0] * inv;
-      for (int c = 1; c < 4; ++c)
-        dst[c] = acc[0] > 0.0f ? acc[c] / acc[0] : 0.0f;
-    }
+    if (layers) out->layers.sample_offsets[pixel + 1] = EmitSamples(*layer_acc, samples);
     *rays_out += pixel_rays;
   }
+
+ private:
+  // One deep sample per occupied layer, near to far, from the per-layer (count, radiance sum)
+  // accumulators: A = n_k / remaining, C = S_k / remaining (see path_tracer.h). Returns the count.
+  uint32_t EmitSamples(const std::vector<float>& layer_acc, TileSamples* samples) const {
+    uint32_t count = 0;
+    float remaining = static_cast<float>(opt_.spp);  // Sub-pixel samples not in nearer layers.
+    for (size_t k = 0; k < opt_.layer_depths_m.size(); ++k) {
+      const float* acc = &layer_acc[k * 4];
+      if (acc[0] == 0.0f) continue;
+      samples->layer.push_back(static_cast<uint32_t>(k));
+      samples->alpha.push_back(acc[0] / remaining);
+      for (int c = 1; c < 4; ++c)
+        samples->rgb.push_back(acc[c] / remaining);
+      remaining -= acc[0];
+      ++count;
+    }
+    return count;
+  }
 };
+
+namespace {
+
+// The frame's square tiles (side tile, tiles_x per row); ForEachPixel visits one row by row.
+struct TileGrid {
+  int width, height, tile, tiles_x, tiles_y;
+  template <typename F>
+  void ForEachPixel(int index, const F& f) const {
+    const int x0 = (index % tiles_x) * tile, y0 = (index / tiles_x) * tile;
+    for (int y = y0; y < std::min(height, y0 + tile); ++y)
+      for (int x = x0; x < std::min(width, x0 + tile); ++x)
+        f(x, y);
+  }
+};
+
+// Moves the tiles' samples into scanline order; layers->sample_offsets holds each pixel's count
+// at [p + 1] on entry and the offsets on return. Z is the bank depth of the sample's layer.
+void AssembleLayers(const TileGrid& grid, std::vector<TileSamples>* tiles, DeepLayers* layers) {
+  std::vector<uint32_t>& offsets = layers->sample_offsets;
+  for (size_t p = 1; p < offsets.size(); ++p)
+    offsets[p] += offsets[p - 1];
+  const size_t total = offsets.back();
+  layers->layer.resize(total);
+  layers->depth_m.resize(total);
+  layers->alpha.resize(total);
+  layers->rgb.resize(3 * total);
+  for (size_t index = 0; index < tiles->size(); ++index) {
+    TileSamples& t = (*tiles)[index];
+    size_t i = 0;
+    grid.ForEachPixel(static_cast<int>(index), [&](int x, int y) {
+      const size_t p = static_cast<size_t>(y) * grid.width + x;
+      for (uint32_t s = offsets[p]; s < offsets[p + 1]; ++s, ++i) {
+        layers->layer[s] = t.layer[i];
+        layers->depth_m[s] = static_cast<float>(layers->layer_depths_m[t.layer[i]]);
+        layers->alpha[s] = t.alpha[i];
+        std::copy_n(&t.rgb[3 * i], 3, &layers->rgb[3 * s]);
+      }
+    });
+    t = TileSamples();  // Frees the tile's buffers as soon as they are copied.
+  }
+}
+
+}  // namespace
 
 RenderedFrame PathTracer::Render(const PinholeCamera& camera,
                                  const Eigen::Isometry3d& world_from_cam, int frame_index) const {
@@ -489,20 +545,27 @@ RenderedFrame PathTracer::Render(const PinholeCamera& camera,
   RenderedFrame out;
   out.linear = Image(w, h, 3);
   out.depth_m = Image(w, h, 1);
-  if (layers) out.layers = Image(w, h, 4 * layers);
+  if (layers) {
+    out.layers.width = w;
+    out.layers.height = h;
+    out.layers.layer_depths_m = options_.layer_depths_m;
+    out.layers.guard_px = camera.guard_px;
+    out.layers.sample_offsets.assign(out.linear.PixelCount() + 1, 0);
+  }
   const Integrator integrator(*this, camera, world_from_cam, frame_index);
   const int tile = options_.tile_px;
-  const int tiles_x = (w + tile - 1) / tile, tiles_y = (h + tile - 1) / tile;
+  const TileGrid grid{w, h, tile, (w + tile - 1) / tile, (h + tile - 1) / tile};
   const int threads = ResolveThreadCount(options_.threads);
   std::vector<uint64_t> rays(threads, 0);
   std::vector<std::vector<float>> acc(threads, std::vector<float>(4 * std::max(layers, 1)));
-  ParallelFor(tiles_x * tiles_y, threads, [&](int index, int thread) {
+  std::vector<TileSamples> tiles(static_cast<size_t>(grid.tiles_x) * grid.tiles_y);
+  ParallelFor(grid.tiles_x * grid.tiles_y, threads, [&](int index, int thread) {
     const FlushDenormals flush;
-    const int x0 = (index % tiles_x) * tile, y0 = (index / tiles_x) * tile;
-    for (int y = y0; y < std::min(h, y0 + tile); ++y)
-      for (int x = x0; x < std::min(w, x0 + tile); ++x)
-        integrator.Pixel(x, y, &out, &acc[thread], &rays[thread]);
+    grid.ForEachPixel(index, [&](int x, int y) {
+      integrator.Pixel(x, y, &out, &acc[thread], &tiles[index], &rays[thread]);
+    });
   });
+  if (layers) AssembleLayers(grid, &tiles, &out.layers);
   for (uint64_t r : rays)
     out.rays += r;
   return out;

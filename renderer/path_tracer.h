@@ -8,8 +8,11 @@
 // spectral values at those wavelengths.
 //
 // Besides radiance, one frame holds planar z-depth of each pixel centre's first hit and, per
-// depth layer k of the PSF bank, the fraction alpha_k of the pixel's sub-pixel samples whose own
-// first hit is nearest (in inverse depth) to depth k, and the mean radiance of those samples.
+// depth layer k of the PSF bank that the pixel occupies, one deep sample (core/deep_layers.h):
+// n_k of the pixel's N sub-pixel samples have their own first hit nearest (in inverse depth) to
+// depth k, S_k is their radiance sum, and the sample holds OpenEXR's deep opacity
+// A = n_k / (N - sum_{j<k} n_j) and premultiplied radiance S_k / (N - sum_{j<k} n_j), so that
+// flattening front to back gives the pixel's share alpha_k = n_k / N and contribution S_k / N.
 // Samples that hit nothing go to the farthest layer.
 #pragma once
 
@@ -22,6 +25,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "core/deep_layers.h"
 #include "core/image.h"
 #include "renderer/camera.h"
 #include "scenes/scene.h"
@@ -47,12 +51,10 @@ struct RenderOptions {
 struct RenderedFrame {
   Image linear;   // RenderWidth x RenderHeight x 3, linear radiance (R, G, B = 610/530/470 nm).
   Image depth_m;  // RenderWidth x RenderHeight x 1, planar z-depth of the pixel centre; 0 = miss.
-  Image layers;   // RenderWidth x RenderHeight x 4D: A.k, R.k, G.k, B.k for k = 0..D-1.
+  DeepLayers layers;  // RenderWidth x RenderHeight deep samples, near to far; empty without
+                      // layer depths.
   uint64_t rays = 0;  // Rays traced (camera, bounce and shadow rays).
 };
-
-// EXR channel names of RenderedFrame::layers: "A.0", "R.0", "G.0", "B.0", "A.1", ...
-std::vector<std::string> LayerChannelNames(int layer_count);
 
 class RayCaster;
 

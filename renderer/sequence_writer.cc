@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "core/deep_layers.h"
 #include "core/depth_io.h"
 #include "core/error.h"
 #include "core/image_io.h"
@@ -89,24 +90,8 @@ void WriteFrame(const fs::path& dir, const std::string& stem, const RenderedFram
   // The files are independent: written in parallel (PNG and EXR compression is a few percent of
   // a 64-spp frame, and most of one with layers/).
   std::vector<std::function<void()>> writes;
-  const int layers = static_cast<int>(ro.layer_depths_m.size());
-  if (layers) {
-    writes.push_back([&] {
-      // A.k, R.k, G.k, B.k plus Z: the guard-padded planar depth for the optics' linear model.
-      Image stack(f.layers.width, f.layers.height, f.layers.channels + 1);
-      for (size_t p = 0; p < f.layers.PixelCount(); ++p) {
-        std::copy_n(&f.layers.pixels[p * f.layers.channels], f.layers.channels,
-                    &stack.pixels[p * stack.channels]);
-        stack.pixels[p * stack.channels + f.layers.channels] = f.depth_m.pixels[p];
-      }
-      ImageWriteOptions w;
-      w.channel_names = LayerChannelNames(layers);
-      w.channel_names.push_back("Z");
-      w.string_attributes["codedvo:layer_depths_m"] = nlohmann::json(ro.layer_depths_m).dump();
-      w.float_attributes["codedvo:guard_px"] = static_cast<float>(camera.guard_px);
-      WriteImage(dir / "layers" / (stem + ".exr"), stack, w);
-    });
-  }
+  if (!ro.layer_depths_m.empty())  // Deep samples near to far (core/deep_layers.h).
+    writes.push_back([&] { WriteDeepLayers(dir / "layers" / (stem + ".exr"), f.layers); });
   const Image depth = Crop(f.depth_m, camera.guard_px);
   writes.push_back([&] { WriteImage(dir / "linear" / (stem + ".exr"), f.linear); });
   writes.push_back([&] { WriteDepth(dir / "depth" / (stem + ".exr"), depth, 1.0); });

@@ -6,17 +6,20 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
 
+#include "core/deep_layers.h"
 #include "core/depth_io.h"
 #include "core/image_io.h"
 #include "core/json_fields.h"
 #include "core/npy.h"
 #include "core/srgb.h"
 #include "optics/coded_frame.h"
+#include "optics/coded_image_direct.h"
 #include "optics/optics_options.h"
 #include "optics/psf_bank_io.h"
 #include "tests/core/test_dir.h"
@@ -33,12 +36,14 @@ namespace fs = std::filesystem;
 constexpr int kW = 24, kH = 20, kLayers = 27, kKernel = 5;
 
 // A 27-layer bank of 5x5 asymmetric kernels (the default optics depths linspace(0.5, 6, 27)).
+optics::PsfBank TestBank() {
+  optics::PsfBank b = testing::AsymmetricBank(kLayers, kKernel);
+  b.depths_m = optics::OpticsOptions().DepthsM();
+  return b;
+}
+
 fs::path WriteBank(const fs::path& dir) {
-  const optics::PsfBank bank = [] {
-    optics::PsfBank b = testing::AsymmetricBank(kLayers, kKernel);
-    b.depths_m = optics::OpticsOptions().DepthsM();
-    return b;
-  }();
+  const optics::PsfBank bank = TestBank();
   const fs::path path = dir / "bank.npy";
   WriteNpy(path, {static_cast<size_t>(kLayers), kKernel, kKernel, 3}, bank.values);
   return path;
@@ -169,23 +174,14 @@ TEST_F(CodeCli, BatchSequenceFolderUsesLayerStacks) {
   // The renderer writes a TUM index too; camera.json must still win (guard band, layers/).
   WriteText(data / "associations.txt",
             "0 rgb/000000.png 0 depth/000000.png\n1 rgb/000001.png 1 depth/000001.png\n");
-  ImageWriteOptions write;
-  for (int k = 0; k < kLayers; ++k)
-    for (const char* p : {"A", "R", "G", "B"})
-      write.channel_names.push_back(std::string(p) + "." + std::to_string(k));
-  Image stack(kW + 2 * g, kH + 2 * g, 4 * kLayers, 0.0f);
-  for (int y = 0; y < stack.height; ++y) {
-    for (int x = 0; x < stack.width; ++x) {
-      const int near = x % 27, far = (x + 9) % 27;  // Two layers share each pixel.
-      stack.At(x, y, 4 * near) += 0.4f;
-      stack.At(x, y, 4 * far) += 0.6f;
-      for (int k = 0; k < kLayers; ++k)
-        for (int c = 1; c < 4; ++c)
-          stack.At(x, y, 4 * k + c) = 0.125f;
-    }
-  }
-  WriteImage(data / "layers" / "000000.exr", stack, write);
-  WriteImage(data / "layers" / "000001.exr", stack, write);
+  const DeepLayers stack = testing::DeepFromShares(
+      kW + 2 * g, kH + 2 * g, optics::OpticsOptions().DepthsM(), g,
+      [](int x, int, int k) {  // Two layers share each pixel.
+        return (k == x % 27 ? 0.4f : 0.0f) + (k == (x + 9) % 27 ? 0.6f : 0.0f);
+      },
+      [](int, int, int, int) { return 0.125f; });
+  WriteDeepLayers(data / "layers" / "000000.exr", stack);
+  WriteDeepLayers(data / "layers" / "000001.exr", stack);
   CliResult r = RunCli("code --dataset " + data.string() + " --model layered" + Bank());
   ASSERT_EQ(r.status, 0) << r.output;
   const Image coded = ReadImage(data / "Codedphasecam-27Layered" / "000001.png");
@@ -215,6 +211,39 @@ TEST_F(CodeCli, BatchSequenceFolderUsesLayerStacks) {
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find(".exr: layer stack is 28x24 but the RGB image"), std::string::npos)
       << r.output;
+}
+
+// A rendered frame end to end: `codedvo render` writes the deep layers/, `codedvo code` codes
+// them sparsely; the result equals the direct evaluation of the equivalent dense layer stack
+// (flattened from the same file here), guard band cropped.
+TEST_F(CodeCli, RenderedDeepLayersCodeAsTheEquivalentDenseStack) {
+  const fs::path seq = dir_ / "rendered";
+  const int g = 3;
+  CliResult r = RunCli(
+      "render --scene builtin:livingroom --trajectory builtin:handheld --frames 1 --spp 4 "
+      "--width 40 --height 30 --fx 30 --fy 30 --cx 19.5 --cy 14.5 --guard 3 --threads 2 "
+      "--quiet --out " +
+      seq.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = RunCli("code --dataset " + seq.string() + " --model layered --format exr --threads 2" +
+             Bank());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Image coded = ReadImage(seq / "Codedphasecam-27Layered" / "000000.exr");
+  const DeepLayers deep = ReadDeepLayers(seq / "layers" / "000000.exr");
+  ASSERT_EQ(deep.width, 40 + 2 * g);
+  EXPECT_GT(deep.SampleCount(), deep.PixelCount());  // Some pixels span two layers.
+  optics::CodedImageOptions layered;
+  layered.model = optics::CodingModel::kLayered;
+  const Image direct =
+      optics::SimulateDirect(TestBank(), testing::DenseSceneOf(deep), layered, {g, g, 40, 30}, 2);
+  ASSERT_EQ(coded.width, 40);
+  ASSERT_EQ(coded.height, 30);
+  double peak = 0;
+  for (size_t i = 0; i < coded.pixels.size(); ++i) {
+    ASSERT_NEAR(coded.pixels[i], direct.pixels[i], 2e-5 * (1 + std::fabs(direct.pixels[i])));
+    peak = std::max(peak, static_cast<double>(direct.pixels[i]));
+  }
+  EXPECT_GT(peak, 0.05);
 }
 
 // ICL-NUIM lists depth first, TUM's associate.py rgb first; depth PNGs are metres x 5000.

@@ -1,14 +1,19 @@
-// File-level coding: colour linearisation and rounding, layer-stack EXRs, size checks; sensor
+// File-level coding: colour linearisation and rounding, deep layer stacks, size checks; sensor
 // noise determinism and statistics.
 #include "optics/coded_frame.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <string>
 
+#include "core/deep_layers.h"
 #include "core/depth_io.h"
 #include "core/error.h"
 #include "core/image_io.h"
+#include "optics/coded_image_direct.h"
 #include "optics/sensor_noise.h"
 #include "tests/core/test_dir.h"
 #include "tests/optics/coded_test_util.h"
@@ -79,54 +84,91 @@ TEST(CodeFrame, MismatchedSizesNameTheFile) {
   }
 }
 
-// layers/NNNNNN.exr: A.k coverage and R.k G.k B.k radiance per bank layer.
-TEST(CodeFrame, ReadsLayerStacksAndRejectsBadOnes) {
+// layers/NNNNNN.exr: deep samples in OpenEXR's convention, read into coverage M_k and radiance
+// L_k: x < 3 all layer 0; else 0.25 layer 0 and 0.75 layer 1.
+TEST(CodeFrame, ReadsDeepLayerStacksAndRejectsBadOnes) {
   testing::TempDir dir;
-  const int w = 6, h = 5, layers = 2;
-  Image stack(w, h, 4 * layers);
-  ImageWriteOptions write;
-  for (int k = 0; k < layers; ++k)
-    for (const char* p : {"A", "R", "G", "B"})
-      write.channel_names.push_back(std::string(p) + "." + std::to_string(k));
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      const float a = x < 3 ? 1.0f : 0.25f;
-      const float values[8] = {a, 0.1f, 0.2f, 0.3f, 1 - a, 0.4f, 0.5f, 0.6f};
-      for (int i = 0; i < 8; ++i)
-        stack.At(x, y, i) = values[i];
-    }
-  }
-  WriteImage(dir / "layers.exr", stack, write);
-  const LayerScene scene = ReadLayerStack(dir / "layers.exr", layers);
+  const int w = 6, h = 5;
+  const PsfBank bank = TwoTapBank();
+  const DeepLayers deep = testing::DeepFromShares(
+      w, h, bank.depths_m, 0,
+      [](int x, int, int k) { return x < 3 ? (k == 0 ? 1.0f : 0.0f) : (k == 0 ? 0.25f : 0.75f); },
+      [](int, int, int k, int c) { return 0.1f * (c + 1) + 0.3f * k; });
+  WriteDeepLayers(dir / "layers.exr", deep);
+  const LayerScene scene = ReadLayerStack(dir / "layers.exr", bank.depths_m, 0);
   ASSERT_EQ(scene.width(), w);
+  EXPECT_EQ(scene.SampleEnd(0) - scene.SampleBegin(0), 1u);  // Only the occupied layer.
+  EXPECT_FLOAT_EQ(scene.Mask(0, 0), 1.0f);
+  EXPECT_FLOAT_EQ(scene.Mask(1, 0), 0.0f);
   EXPECT_FLOAT_EQ(scene.Mask(0, 4), 0.25f);
   EXPECT_FLOAT_EQ(scene.Mask(1, 4), 0.75f);
-  EXPECT_FLOAT_EQ(scene.Radiance(1, 4, 2), 0.6f);
-  EXPECT_NEAR(scene.Composite().At(4, 0, 0), 0.25f * 0.1f + 0.75f * 0.4f, 1e-6);
+  EXPECT_NEAR(scene.Radiance(1, 4, 2), 0.6f, 3e-4);  // Half precision.
+  EXPECT_NEAR(scene.Contribution(1, 4, 2), 0.75f * 0.6f, 3e-4);
+  EXPECT_NEAR(scene.Composite().At(4, 0, 0), 0.25f * 0.1f + 0.75f * 0.4f, 3e-4);
   // The layered model uses the stack, not the depth map.
   CodeFrameOptions options;
   options.simulation.model = CodingModel::kLayered;
   WriteDepth(dir / "depth.exr", Image(w, h, 1, 100.0f), 1);
   WriteImage(dir / "rgb.exr", Image(w, h, 3, 0.9f));
-  const PsfBank bank = TwoTapBank();
   const LayerScene used =
       ReadFrameScene({dir / "rgb.exr", dir / "depth.exr", dir / "layers.exr", "f"}, options, bank);
   EXPECT_FALSE(used.HasLabels());
   EXPECT_FLOAT_EQ(used.Mask(0, 0), 1.0f);
-  // Three layers expected but the file has two: error naming the missing channel.
-  try {
-    ReadLayerStack(dir / "layers.exr", 3);
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("layers.exr: no channel A.2"), std::string::npos)
-        << e.what();
-  }
-  // One layer expected: channel A.1 names a layer beyond the bank.
-  EXPECT_THROW(ReadLayerStack(dir / "layers.exr", 1), Error);
-  // Coverage outside [0, 1].
-  stack.At(0, 0, 0) = 2.0f;
-  WriteImage(dir / "bad.exr", stack, write);
-  EXPECT_THROW(ReadLayerStack(dir / "bad.exr", layers), Error);
+  const auto error_of = [&](const std::function<void()>& f) -> std::string {
+    try {
+      f();
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  // Rendered for other depths or another guard band than the frame's: errors naming the file.
+  EXPECT_NE(error_of([&] {
+              ReadLayerStack(dir / "layers.exr", {1.0, 2.0, 4.0}, 0);
+            }).find("layers.exr: was rendered for 2 layer depths"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              ReadLayerStack(dir / "layers.exr", bank.depths_m, 1);
+            }).find("layers.exr: has a guard band of 0 px"),
+            std::string::npos);
+  // A dense A.k/R.k/G.k/B.k stack (the old format) is refused with a clear error.
+  ImageWriteOptions write;
+  for (int k = 0; k < 2; ++k)
+    for (const char* p : {"A", "R", "G", "B"})
+      write.channel_names.push_back(std::string(p) + "." + std::to_string(k));
+  WriteImage(dir / "dense.exr", Image(w, h, 8, 0.5f), write);
+  EXPECT_NE(error_of([&] {
+              ReadLayerStack(dir / "dense.exr", bank.depths_m, 0);
+            }).find("dense.exr: is not a deep scanline OpenEXR image"),
+            std::string::npos);
+}
+
+// A deep stack with up to three samples per pixel codes (FFT, sparse) as the equivalent dense
+// layer-major stack does (direct evaluation), to float tolerance.
+TEST(CodeFrame, DeepStackCodesAsTheEquivalentDenseStack) {
+  testing::TempDir dir;
+  const PsfBank bank = testing::AsymmetricBank(4, 5);
+  const int w = 30, h = 26;
+  const Image tex = testing::Texture(w, h, 12);
+  const DeepLayers deep = testing::DeepFromShares(
+      w, h, bank.depths_m, 0,
+      [](int x, int y, int k) {
+        const float a = std::clamp((x - 8.0f) / 10.0f, 0.0f, 1.0f), b = y < 13 ? 0.3f : 0.0f;
+        const float shares[4] = {b * a, (1 - b) * a, 0.0f, 1 - a};
+        return shares[k];
+      },
+      [&](int x, int y, int k, int c) { return tex.At(x, y, c) * (1.0f + 0.2f * k); });
+  WriteDeepLayers(dir / "layers.exr", deep);
+  const DeepLayers back = ReadDeepLayers(dir / "layers.exr");
+  const LayerScene sparse = ReadLayerStack(dir / "layers.exr", bank.depths_m, 0);
+  const LayerScene dense = testing::DenseSceneOf(back);
+  CodedImageOptions layered;
+  layered.model = CodingModel::kLayered;
+  layered.fft_size = 16;
+  const Image fft = CodedImageSimulator(bank, w, h, layered).Simulate(sparse, 2);
+  const Image direct = SimulateDirect(bank, dense, layered, {}, 1);
+  EXPECT_LT(testing::MaxAbsDiff(fft, direct), 3e-5);
+  EXPECT_GT(testing::MaxAbsDiff(fft, Image(w, h, 3)), 0.1);  // Not trivially zero.
 }
 
 TEST(CodeFrame, OptionsFromJsonRejectUnknownKeys) {

@@ -1,11 +1,13 @@
 // Helpers for the coded-image tests: small synthetic PSF banks, textures and scenes.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>
 #include <vector>
 
+#include "core/deep_layers.h"
 #include "core/image.h"
 #include "optics/layer_scene.h"
 #include "optics/psf_bank.h"
@@ -81,6 +83,58 @@ inline double MaxAbsDiff(const Image& a, const Image& b) {
   for (size_t i = 0; i < a.pixels.size(); ++i)
     m = std::max(m, static_cast<double>(std::fabs(a.pixels[i] - b.pixels[i])));
   return m;
+}
+
+// Deep layers (core/deep_layers.h) of a width x height frame whose pixel (x, y) covers the share
+// share(x, y, k) of itself with layer k (shares of a pixel sum to 1) at radiance
+// radiance(x, y, k, c): OpenEXR's convention, A = share / (what nearer samples leave) and colour
+// premultiplied by A.
+inline DeepLayers DeepFromShares(int width, int height, const std::vector<double>& depths_m,
+                                 int guard_px, const std::function<float(int, int, int)>& share,
+                                 const std::function<float(int, int, int, int)>& radiance) {
+  DeepLayers l;
+  l.width = width;
+  l.height = height;
+  l.layer_depths_m = depths_m;
+  l.guard_px = guard_px;
+  l.sample_offsets = {0};
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      float remaining = 1.0f;
+      for (int k = 0; k < static_cast<int>(depths_m.size()); ++k) {
+        const float m = share(x, y, k);
+        if (m <= 0.0f) continue;
+        const float a = std::min(1.0f, m / remaining);
+        l.layer.push_back(static_cast<uint32_t>(k));
+        l.depth_m.push_back(static_cast<float>(depths_m[k]));
+        l.alpha.push_back(a);
+        for (int c = 0; c < 3; ++c)
+          l.rgb.push_back(a * radiance(x, y, k, c));
+        remaining -= m;
+      }
+      l.sample_offsets.push_back(static_cast<uint32_t>(l.layer.size()));
+    }
+  }
+  return l;
+}
+
+// The dense layer-major stack (optics::LayerScene::FromLayers) of deep layers, flattened front
+// to back with "over" here, independently of the library's conversion.
+inline optics::LayerScene DenseSceneOf(const DeepLayers& l) {
+  const size_t pixels = l.PixelCount(), layers = l.layer_depths_m.size();
+  std::vector<float> coverage(layers * pixels, 0.0f), radiance(layers * pixels * 3, 0.0f);
+  for (size_t p = 0; p < pixels; ++p) {
+    double t = 1.0;
+    for (uint32_t s = l.sample_offsets[p]; s < l.sample_offsets[p + 1]; ++s) {
+      const size_t i = l.layer[s] * pixels + p;
+      coverage[i] = static_cast<float>(t * l.alpha[s]);
+      for (int c = 0; c < 3; ++c)  // Mean radiance: C / A.
+        radiance[i * 3 + c] = l.rgb[3 * s + c] / l.alpha[s];
+      t *= 1.0 - l.alpha[s];
+    }
+  }
+  return optics::LayerScene::FromLayers(l.width, l.height, static_cast<int>(layers),
+                                        std::move(coverage), std::move(radiance));
 }
 
 }  // namespace codedvo::testing

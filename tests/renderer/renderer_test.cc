@@ -1,10 +1,12 @@
-// Renderer analytic tests: furnace, planar depth, projection and pose convention, layer
-// coverage, thread-count determinism, Monte Carlo convergence.
+// Renderer analytic tests: furnace, planar depth, projection and pose convention, deep layer
+// samples, thread-count determinism, Monte Carlo convergence.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
+#include "core/deep_layers.h"
 #include "core/depth_layers.h"
 #include "renderer/compact_texture.h"
 #include "renderer/path_tracer.h"
@@ -19,6 +21,21 @@ using testing::AddInwardCube;
 using testing::AddQuad;
 using testing::Diffuse;
 using testing::SmallCamera;
+
+// Per deep sample, the share T_i A_i of its pixel (OpenEXR's front-to-back "over").
+std::vector<float> Shares(const DeepLayers& layers) {
+  std::vector<float> share = SampleTransmittance(layers);
+  for (size_t s = 0; s < share.size(); ++s)
+    share[s] *= layers.alpha[s];
+  return share;
+}
+
+// The share of pixel p in layer k (0 if the pixel has no sample there).
+float LayerShare(const DeepLayers& layers, const std::vector<float>& shares, size_t p, int k) {
+  for (uint32_t s = layers.sample_offsets[p]; s < layers.sample_offsets[p + 1]; ++s)
+    if (layers.layer[s] == static_cast<uint32_t>(k)) return shares[s];
+  return 0.0f;
+}
 
 double Mean(const Image& image) {
   double s = 0;
@@ -71,10 +88,16 @@ TEST(PathTracer, FrontoParallelWallHasExactPlanarDepthAndIdentityLooksAlongPlusZ
       tracer.Render(SmallCamera(32, 24, 20.0), Eigen::Isometry3d::Identity(), 0);
   for (float d : f.depth_m.pixels)
     ASSERT_NEAR(d, 2.5f, 2e-6);
-  // Every sample's first hit is at z = 2.5: all coverage in layer 2, radiance = emission.
+  // Every sample's first hit is at z = 2.5: one deep sample per pixel, in layer 2 at its bank
+  // depth, opaque, radiance = the pixel's.
+  ASSERT_EQ(f.layers.PixelCount(), f.linear.PixelCount());
+  ASSERT_EQ(f.layers.SampleCount(), f.layers.PixelCount());
   for (size_t p = 0; p < f.layers.PixelCount(); ++p) {
-    ASSERT_FLOAT_EQ(f.layers.pixels[p * 16 + 8], 1.0f);
-    ASSERT_NEAR(f.layers.pixels[p * 16 + 9], f.linear.pixels[p * 3], 1e-6);
+    ASSERT_EQ(f.layers.sample_offsets[p], p);
+    ASSERT_EQ(f.layers.layer[p], 2u);
+    ASSERT_EQ(f.layers.depth_m[p], 2.5f);
+    ASSERT_EQ(f.layers.alpha[p], 1.0f);
+    ASSERT_NEAR(f.layers.rgb[p * 3], f.linear.pixels[p * 3], 1e-6);
   }
   // The same wall behind the camera (z < 0) is not seen: identity pose looks along +Z.
   const scenes::Scene back = Wall(-2.5f);
@@ -84,7 +107,7 @@ TEST(PathTracer, FrontoParallelWallHasExactPlanarDepthAndIdentityLooksAlongPlusZ
   for (float d : b.depth_m.pixels)
     ASSERT_EQ(d, 0.0f);
   // Misses go to the farthest layer.
-  EXPECT_FLOAT_EQ(b.layers.pixels[12], 1.0f);
+  EXPECT_EQ(b.layers.layer, std::vector<uint32_t>(b.layers.PixelCount(), 3));
 }
 
 TEST(PathTracer, TiltedPlaneMatchesAnalyticDepth) {
@@ -144,6 +167,7 @@ TEST(PathTracer, ProjectionOfAPointMatchesTheRender) {
   const PathTracer tracer(s, o);
   const PinholeCamera cam = SmallCamera(64, 48, 100.0);
   const RenderedFrame f = tracer.Render(cam, pose, 0);
+  const std::vector<float> shares = Shares(f.layers);
   double sx = 0, sy = 0, n = 0;
   bool fractional = false;
   for (int y = 0; y < cam.height; ++y)
@@ -156,8 +180,9 @@ TEST(PathTracer, ProjectionOfAPointMatchesTheRender) {
       } else {
         ASSERT_NEAR(depth, 5.0f, 1e-4);
       }
-      const float alpha_near = f.layers.At(x, y, 0);
-      ASSERT_NEAR(alpha_near + f.layers.At(x, y, 4), 1.0f, 1e-6);
+      const size_t p = static_cast<size_t>(y) * cam.width + x;
+      const float alpha_near = LayerShare(f.layers, shares, p, 0);
+      ASSERT_NEAR(alpha_near + LayerShare(f.layers, shares, p, 1), 1.0f, 1e-6);
       if (alpha_near > 0.05f && alpha_near < 0.95f) fractional = true;
     }
   EXPECT_EQ(n, 16);  // 4 x 4 pixel centres inside the 4.5 px square.
@@ -166,35 +191,48 @@ TEST(PathTracer, ProjectionOfAPointMatchesTheRender) {
   EXPECT_TRUE(fractional);  // Edge pixels are partly covered, from the samples' own depths.
 }
 
-TEST(PathTracer, LayerCoverageSumsToOne) {
+// A real room: each pixel holds exactly its occupied layers, near to far, with shares that are
+// whole numbers of sub-pixel samples summing to 1; the farthest sample is opaque; the flattened
+// deep image is the pixel radiance.
+TEST(PathTracer, DeepLayersHoldTheOccupiedLayersSortedAndFlattenToTheImage) {
   const scenes::Scene s = scenes::MakeBuiltinScene("livingroom", 1);
   RenderOptions o;
   o.spp = 8;
   o.max_bounces = 2;
-  for (int i = 0; i < 27; ++i)
-    o.layer_depths_m.push_back(0.5 + 5.5 * i / 26);
+  o.layer_depths_m = LinspaceDepthsM(0.5, 6.0, 27);
   const PathTracer tracer(s, o);
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   // Upright camera looking along world -Z across the room: R = diag(1, -1, -1).
   pose.linear() = Eigen::AngleAxisd(3.14159265, Eigen::Vector3d::UnitX()).toRotationMatrix();
   pose.translation() = Eigen::Vector3d(0.5, 1.4, 2.0);
   const RenderedFrame f = tracer.Render(SmallCamera(24, 18, 15.0), pose, 0);
-  ASSERT_EQ(f.layers.channels, 108);
-  int layers_used = 0;
+  const DeepLayers& l = f.layers;
+  CheckDeepLayers(l, "frame");  // Sorted near to far, A in (0, 1], finite.
+  ASSERT_EQ(l.layer_depths_m, o.layer_depths_m);
+  const std::vector<float> shares = Shares(l);
   std::vector<bool> used(27, false);
-  for (size_t p = 0; p < f.layers.PixelCount(); ++p) {
+  size_t split = 0;
+  for (size_t p = 0; p < l.PixelCount(); ++p) {
+    const uint32_t begin = l.sample_offsets[p], end = l.sample_offsets[p + 1];
+    ASSERT_GE(end - begin, 1u);
+    ASSERT_EQ(l.alpha[end - 1], 1.0f);  // Nothing behind the farthest sample shows through.
     double sum = 0;
-    for (int k = 0; k < 27; ++k) {
-      const float a = f.layers.pixels[p * 108 + 4 * k];
-      ASSERT_GE(a, 0.0f);
-      sum += a;
-      if (a > 0) used[k] = true;
+    for (uint32_t i = begin; i < end; ++i) {
+      const double samples = shares[i] * o.spp;  // n_k: at least one sub-pixel sample.
+      ASSERT_NEAR(samples, std::round(samples), 1e-4);
+      ASSERT_GE(std::round(samples), 1.0);
+      ASSERT_EQ(l.depth_m[i], static_cast<float>(o.layer_depths_m[l.layer[i]]));
+      sum += shares[i];
+      used[l.layer[i]] = true;
     }
     ASSERT_NEAR(sum, 1.0, 1e-6);
+    split += end - begin > 1;
   }
-  for (bool u : used)
-    layers_used += u;
-  EXPECT_GE(layers_used, 5);  // A real room spans many layers.
+  const Image flat = FlattenDeepLayers(l);
+  for (size_t i = 0; i < flat.pixels.size(); ++i)
+    ASSERT_NEAR(flat.pixels[i], f.linear.pixels[i], 1e-5 * (1 + f.linear.pixels[i]));
+  EXPECT_GE(std::count(used.begin(), used.end(), true), 5);  // A real room spans many layers.
+  EXPECT_GT(split, 0u);  // Occlusion edges split pixels between layers.
 }
 
 TEST(PathTracer, SameSeedGivesIdenticalBytesForOneAndTwoThreads) {
@@ -215,8 +253,11 @@ TEST(PathTracer, SameSeedGivesIdenticalBytesForOneAndTwoThreads) {
   ASSERT_EQ(a.linear.pixels.size(), b.linear.pixels.size());
   EXPECT_EQ(
       0, std::memcmp(a.linear.pixels.data(), b.linear.pixels.data(), a.linear.pixels.size() * 4));
-  EXPECT_EQ(
-      0, std::memcmp(a.layers.pixels.data(), b.layers.pixels.data(), a.layers.pixels.size() * 4));
+  EXPECT_EQ(a.layers.sample_offsets, b.layers.sample_offsets);
+  EXPECT_EQ(a.layers.layer, b.layers.layer);
+  EXPECT_EQ(0, std::memcmp(a.layers.rgb.data(), b.layers.rgb.data(), a.layers.rgb.size() * 4));
+  EXPECT_EQ(0,
+            std::memcmp(a.layers.alpha.data(), b.layers.alpha.data(), a.layers.alpha.size() * 4));
   EXPECT_EQ(0, std::memcmp(a.depth_m.pixels.data(), b.depth_m.pixels.data(),
                            a.depth_m.pixels.size() * 4));
   EXPECT_GT(Mean(a.linear), 0.01);

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "core/atomic_file.h"
+#include "core/deep_layers.h"
 #include "core/depth_io.h"
 #include "core/error.h"
 #include "core/image_io.h"
@@ -116,15 +117,26 @@ TEST(Sequence, WritesTheFolderLayoutAndIndexFiles) {
     ++compared;
   }
   EXPECT_GT(compared, 50);
-  // Layers: A.k, R.k, G.k, B.k and Z channels.
-  ImageFileInfo info;
-  const Image layers = ReadImage(dir / "layers/000000.exr", &info);
-  EXPECT_EQ(layers.channels, 17);
-  const Image alpha = SelectChannels(layers, info, {"A.0", "A.1", "A.2", "A.3"}, dir / "layers");
-  for (size_t p = 0; p < alpha.PixelCount(); ++p)
-    EXPECT_NEAR(alpha.pixels[4 * p] + alpha.pixels[4 * p + 1] + alpha.pixels[4 * p + 2] +
-                    alpha.pixels[4 * p + 3],
-                1.0, 1e-6);
+  // Layers: a deep file with the bank's depths, at least one sample per pixel, flattening to
+  // linear/ (to half precision: R, G, B are HALF).
+  const DeepLayers layers = ReadDeepLayers(dir / "layers/000000.exr");
+  EXPECT_EQ(layers.layer_depths_m, f.render.layer_depths_m);
+  EXPECT_EQ(layers.width, 16);
+  EXPECT_GE(layers.SampleCount(), layers.PixelCount());
+  const Image flat = FlattenDeepLayers(layers);
+  const Image linear = ReadImage(dir / "linear/000000.exr");
+  ASSERT_EQ(flat.pixels.size(), linear.pixels.size());
+  for (size_t i = 0; i < flat.pixels.size(); ++i)
+    EXPECT_NEAR(flat.pixels[i], linear.pixels[i], 1e-3 * linear.pixels[i] + 1e-6);
+  // OpenImageIO's oiiotool reads it as a deep image (skipped where it is not installed).
+  if (std::system("command -v oiiotool > /dev/null 2>&1") == 0) {
+    const std::string cmd = "oiiotool --info -v " + (dir / "layers/000000.exr").string() + " > " +
+                            (dir / "info.txt").string() + " 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    const std::string info = ReadTextFile(dir / "info.txt");
+    EXPECT_NE(info.find("12, 6 channel, deep"), std::string::npos) << info;
+    EXPECT_NE(info.find("layer (uint)"), std::string::npos) << info;
+  }
   const nlohmann::json cam = ReadJsonFile((dir / "camera.json").string());
   EXPECT_EQ(cam["intrinsics"]["fx"], 12.0);
   EXPECT_EQ(cam["scene"], "builtin:corridor");
@@ -184,13 +196,13 @@ TEST(Sequence, GuardBandPadsLinearAndLayersAndCropsRgbAndDepth) {
   const Image rgb = ReadImage(dir / "rgb/000000.png");
   EXPECT_EQ(rgb.width, 16);
   EXPECT_EQ(rgb.height, 12);
-  ImageFileInfo info;
-  const Image layers = ReadImage(dir / "layers/000000.exr", &info);
-  const Image z = SelectChannels(layers, info, {"Z"}, dir / "layers");
+  const DeepLayers layers = ReadDeepLayers(dir / "layers/000000.exr");
+  EXPECT_EQ(layers.width, 22);
+  EXPECT_EQ(layers.height, 18);
+  EXPECT_EQ(layers.guard_px, 3);
   const Image depth = ReadDepth(dir / "depth/000000.exr", 1.0);
-  for (int y = 0; y < 12; ++y)
-    for (int x = 0; x < 16; ++x)
-      EXPECT_EQ(depth.At(x, y), z.At(x + 3, y + 3));
+  EXPECT_EQ(depth.width, 16);
+  EXPECT_EQ(depth.height, 12);
 }
 
 int RunCli(const std::string& args, const fs::path& log) {
