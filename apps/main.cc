@@ -1,5 +1,7 @@
 // codedvo: the one command-line entry point. Only this file catches exceptions: it prints one
 // line and exits non-zero.
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -9,6 +11,12 @@
 #include "apps/commands.h"
 
 int main(int argc, char** argv) {
+  // Keep freed memory for reuse instead of unmapping it: batch stages allocate the same
+  // frame-sized buffers for every frame, and on virtual machines the page faults of fresh memory
+  // cost as much as the work (layered batch coding: 6.6 times fewer page faults, about 20% less
+  // CPU). Allocations up to 32 MB (glibc's largest mmap threshold) come from the heap.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   codedvo::apps::CommandContext context;
   for (int i = 0; i < argc; ++i)
     context.command_line += (i ? " " : "") + std::string(argv[i]);
