@@ -88,7 +88,7 @@ void WriteCameraJson(const fs::path& dir, const nlohmann::json& camera_json) {
 void WriteFrame(const fs::path& dir, const std::string& stem, const RenderedFrame& f,
                 const PinholeCamera& camera, const RenderOptions& ro, double exposure) {
   // The files are independent: written in parallel (PNG and EXR compression is a few percent of
-  // a 64-spp frame, and most of one with layers/).
+  // a 64-spp frame).
   std::vector<std::function<void()>> writes;
   if (!ro.layer_depths_m.empty())  // Deep samples near to far (core/deep_layers.h).
     writes.push_back([&] { WriteDeepLayers(dir / "layers" / (stem + ".exr"), f.layers); });
