@@ -74,10 +74,11 @@ void RunRender(RenderFlags f, const CommandContext& context) {
   }
   f.render.environment = {static_cast<float>(f.environment), static_cast<float>(f.environment),
                           static_cast<float>(f.environment)};
-  if (!f.no_layers)
-    f.render.layer_depths_m = f.depths_m.empty()
-                                  ? LinspaceDepthsM(f.depth_min_m, f.depth_max_m, f.depth_count)
-                                  : f.depths_m;
+  // The bank's depth samples: layers/ (unless --no-layers) and the run record's occupancy.
+  f.sequence.statistics_depths_m =
+      f.depths_m.empty() ? LinspaceDepthsM(f.depth_min_m, f.depth_max_m, f.depth_count)
+                         : f.depths_m;
+  if (!f.no_layers) f.render.layer_depths_m = f.sequence.statistics_depths_m;
   f.camera.Check();
   const renderer::PathTracer tracer(scene, f.render);
   const Trajectory poses = LoadTrajectory(f, scene, tracer);
@@ -115,7 +116,8 @@ void RunRender(RenderFlags f, const CommandContext& context) {
                   {"seconds", stats.seconds},
                   {"seconds_per_frame", stats.rendered ? stats.seconds / stats.rendered : 0.0},
                   {"rays", stats.rays},
-                  {"mrays_per_s", stats.seconds > 0 ? stats.rays / stats.seconds / 1e6 : 0.0}};
+                  {"mrays_per_s", stats.seconds > 0 ? stats.rays / stats.seconds / 1e6 : 0.0},
+                  {"depth", stats.depth.ToJson()}};
   const std::string name = f.sequence.shard_count == 1
                                ? "render.json"
                                : "render_shard_" + std::to_string(f.sequence.shard_index) + "_of_" +

@@ -1,12 +1,14 @@
 // Handheld trajectory generation; see handheld_trajectory.h.
 #include "renderer/handheld_trajectory.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
+#include "renderer/depth_statistics.h"
 #include "renderer/sampler.h"
 
 namespace codedvo::renderer {
@@ -69,10 +71,18 @@ class FreeSpace {
       if (!Free(a + (b - a) * (static_cast<double>(i) / steps))) return false;
     return true;
   }
-  // Height of the floor below p, or NaN if none.
+  // Height of the floor below p: the lowest upward-facing surface straight below (so a table
+  // top is not taken for the floor), or NaN if none.
   double FloorBelow(const Vector3d& p) const {
-    const RayHit h = caster_.Intersect(F(p), {0, -1, 0}, 0.0f, 1e4f, true);
-    return h.hit ? p.y() - h.t : std::numeric_limits<double>::quiet_NaN();
+    double floor = std::numeric_limits<double>::quiet_NaN();
+    float t = 0.0f;
+    for (int i = 0; i < 32; ++i) {
+      const RayHit h = caster_.Intersect(F(p), {0, -1, 0}, t, 1e4f, true);
+      if (!h.hit) break;
+      if (FrontFace(h, Vector3d(0, -1, 0))) floor = p.y() - h.t;
+      t = h.t + 1e-4f;
+    }
+    return floor;
   }
 
  private:
@@ -175,14 +185,296 @@ bool Waypoints(const FreeSpace& space, const scenes::Scene& scene, const Handhel
   return true;
 }
 
+// The spline through the waypoints, parametrised by arc length (a dense table).
+class Path {
+ public:
+  explicit Path(std::vector<Vector3d> w) {
+    // Pad the ends so that the spline passes through every waypoint.
+    w.insert(w.begin(), 2 * w[0] - w[1]);
+    w.push_back(2 * w.back() - w[w.size() - 2]);
+    for (size_t s = 1; s + 2 < w.size(); ++s)
+      for (int i = 0; i < 100; ++i)
+        dense_.push_back(CatmullRom(w[s - 1], w[s], w[s + 1], w[s + 2], i / 100.0));
+    dense_.push_back(w[w.size() - 2]);
+    arc_.assign(dense_.size(), 0.0);
+    for (size_t i = 1; i < dense_.size(); ++i)
+      arc_[i] = arc_[i - 1] + (dense_[i] - dense_[i - 1]).norm();
+  }
+  double Length() const { return arc_.back(); }
+  // The point at arc length s, clamped to [0, Length()].
+  Vector3d At(double s) const {
+    s = std::clamp(s, 0.0, arc_.back());
+    const size_t hi = std::lower_bound(arc_.begin(), arc_.end(), s) - arc_.begin();
+    if (hi == 0) return dense_[0];
+    const size_t lo = hi - 1;
+    const double f = (s - arc_[lo]) / std::max(arc_[hi] - arc_[lo], 1e-9);
+    return dense_[lo] + f * (dense_[hi] - dense_[lo]);
+  }
+
+ private:
+  std::vector<Vector3d> dense_;
+  std::vector<double> arc_;
+};
+
+// A look direction as yaw about +Y (0 = +Z, toward +X positive) and pitch (positive up), rad.
+struct YawPitch {
+  double yaw = 0, pitch = 0;
+};
+
+YawPitch ToYawPitch(const Vector3d& d) {
+  return {std::atan2(d.x(), d.z()), std::atan2(d.y(), std::hypot(d.x(), d.z()))};
+}
+
+Vector3d ToDirection(const YawPitch& a) {
+  return {std::sin(a.yaw) * std::cos(a.pitch), std::sin(a.pitch),
+          std::cos(a.yaw) * std::cos(a.pitch)};
+}
+
+double WrapPi(double a) {
+  return std::remainder(a, 2 * kPiD);
+}
+
+// Upright camera rotation (columns x right, y down, z forward) looking along a with roll (rad).
+Eigen::Matrix3d UprightRotation(const YawPitch& a, double roll) {
+  const Vector3d z = ToDirection(a);
+  Vector3d y = Vector3d(0, -1, 0) - z * z.dot(Vector3d(0, -1, 0));
+  y.normalize();
+  const Vector3d x = y.cross(z);
+  Eigen::Matrix3d r;
+  r << x, y, z;
+  return r * Eigen::AngleAxisd(roll, Vector3d::UnitZ()).toRotationMatrix();
+}
+
+// The look-at targets over time: key k turns from target k-1 to target k during
+// [start_s, start_s + turn_s] (smoothstep in yaw and pitch), then holds target k.
+struct GazeKey {
+  double start_s = 0;
+  double turn_s = 0;
+  Vector3d target;
+};
+
+class Gaze {
+ public:
+  explicit Gaze(const HandheldOptions& o) : o_(o) {}
+  // The look direction at time t from camera position p, pitch within the limits.
+  YawPitch At(const std::vector<GazeKey>& keys, double t, const Vector3d& p) const {
+    size_t k = 0;
+    while (k + 1 < keys.size() && keys[k + 1].start_s <= t)
+      ++k;
+    YawPitch a = Toward(keys[k].target, p);
+    const double u = keys[k].turn_s > 0 ? (t - keys[k].start_s) / keys[k].turn_s : 1.0;
+    if (k > 0 && u < 1.0) {
+      const YawPitch from = Toward(keys[k - 1].target, p);
+      const double w = u <= 0 ? 0.0 : u * u * (3 - 2 * u);
+      a.yaw = from.yaw + w * WrapPi(a.yaw - from.yaw);
+      a.pitch = from.pitch + w * (a.pitch - from.pitch);
+    }
+    return a;
+  }
+  YawPitch Toward(const Vector3d& target, const Vector3d& p) const {
+    YawPitch a = ToYawPitch(target - p);
+    const double deg = kPiD / 180.0;
+    a.pitch = std::clamp(a.pitch, o_.pitch_min_deg * deg, o_.pitch_max_deg * deg);
+    return a;
+  }
+
+ private:
+  const HandheldOptions& o_;
+};
+
+// Scores views by the depths of a coarse ray grid over the field of view (see the header).
+class ViewScorer {
+ public:
+  ViewScorer(const RayCaster& caster, const HandheldOptions& o) : caster_(caster) {
+    const double tx = std::tan(0.5 * o.view_fov_deg * kPiD / 180.0), ty = 0.75 * tx;
+    for (int j = 0; j < kRows; ++j)
+      for (int i = 0; i < kCols; ++i)
+        grid_.push_back(
+            Vector3d(tx * ((i + 0.5) / kCols * 2 - 1), ty * ((j + 0.5) / kRows * 2 - 1), 1.0)
+                .normalized());
+  }
+  double Score(const Vector3d& p, const YawPitch& a) const {
+    const Eigen::Matrix3d r = UprightRotation(a, 0.0);
+    std::vector<double> depth, inverse(grid_.size(), 0.0);
+    for (size_t i = 0; i < grid_.size(); ++i) {
+      const RayHit h = caster_.Intersect(F(p), F(r * grid_[i]), 0.0f, 1e4f);
+      if (!h.hit) continue;
+      depth.push_back(h.t * grid_[i].z());
+      inverse[i] = 1.0 / depth.back();
+    }
+    const double miss = 1.0 - static_cast<double>(depth.size()) / grid_.size();
+    if (depth.size() < grid_.size() / 2) return -10.0;
+    const double p10 = PercentileInPlace(&depth, 10), p90 = PercentileInPlace(&depth, 90);
+    const double median = PercentileInPlace(&depth, 50);
+    return std::min(p90 - p10, 2.5) / 2.5 + std::min(Structure(inverse) / 0.2, 1.0) -
+           2.0 * std::max(0.0, 1.4 - median) - 0.5 * std::max(0.0, median - 3.5) - 4.0 * miss;
+  }
+
+ private:
+  // The fraction of grid points where the inverse depth w bends: second differences along
+  // rows and columns above 0.03 / m (misses, w = 0, left out). Inverse planar depth is affine in
+  // the image on a plane, so bare walls and floors score 0 and furniture in front of them high.
+  static double Structure(const std::vector<double>& w) {
+    int bent = 0, n = 0;
+    const auto bends = [&](int a, int b, int c) {
+      if (w[a] == 0 || w[b] == 0 || w[c] == 0) return;
+      ++n;
+      bent += std::fabs(w[a] - 2 * w[b] + w[c]) > 0.03;
+    };
+    for (int j = 0; j < kRows; ++j)
+      for (int i = 0; i < kCols; ++i) {
+        const int at = j * kCols + i;
+        if (i > 0 && i + 1 < kCols) bends(at - 1, at, at + 1);
+        if (j > 0 && j + 1 < kRows) bends(at - kCols, at, at + kCols);
+      }
+    return n ? static_cast<double>(bent) / n : 0.0;
+  }
+
+  static constexpr int kCols = 12, kRows = 9;
+  const RayCaster& caster_;
+  std::vector<Vector3d> grid_;
+};
+
+// Plans the look-at targets for times [0, duration] along the walk (position at time t:
+// path.At(speed t)). Each key's target is the best scoring of random visible candidates.
+class GazePlanner {
+ public:
+  GazePlanner(const RayCaster& caster, const Path& path, const HandheldOptions& o)
+      : caster_(caster), path_(path), o_(o), gaze_(o), scorer_(caster, o) {}
+
+  std::vector<GazeKey> Plan(Random& rng, double duration) const {
+    std::vector<GazeKey> keys;
+    double start = 0;
+    do {
+      double next = 0;
+      keys.push_back(Choose(rng, &keys, start, duration, &next));
+      start = next;
+    } while (start < duration);
+    return keys;
+  }
+
+ private:
+  Vector3d Pos(double t) const { return path_.At(o_.speed_mps * t); }
+
+  // Chooses key keys->size() starting at start_s; *next_s is when the following one starts.
+  GazeKey Choose(Random& rng, std::vector<GazeKey>* keys, double start_s, double duration,
+                 double* next_s) const {
+    const Vector3d p = Pos(start_s);
+    const double deg = kPiD / 180.0;
+    GazeKey best;
+    double best_score = -std::numeric_limits<double>::infinity(), best_hold = 0;
+    for (int c = 0; c < kCandidates; ++c) {
+      const YawPitch a{rng.Range(-kPiD, kPiD), rng.Range(o_.pitch_min_deg, o_.pitch_max_deg) * deg};
+      const double hold = rng.Range(o_.hold_min_s, o_.hold_max_s), variety = rng.Uniform();
+      const Vector3d d = ToDirection(a);
+      const RayHit h = caster_.Intersect(F(p), F(d), 0.0f, 1e4f, true);
+      if (!h.hit || h.t < o_.target_min_m) continue;
+      GazeKey key{start_s, 0.0, p + d * h.t};
+      double turn = 0;
+      if (!keys->empty()) {
+        const YawPitch from = gaze_.At(*keys, start_s, p), to = gaze_.Toward(key.target, p);
+        turn = std::hypot(WrapPi(to.yaw - from.yaw), to.pitch - from.pitch);
+        key.turn_s = std::max(0.8, turn / (o_.turn_rate_dps * deg));
+      }
+      keys->push_back(key);
+      // Somewhere new (up to a 50 degree turn) and a little randomness for variety.
+      const double score = WindowScore(*keys, start_s, start_s + key.turn_s + hold, duration) +
+                           0.3 * std::min(turn / (50 * deg), 1.0) + 0.15 * variety;
+      keys->pop_back();
+      if (score > best_score) {
+        best_score = score;
+        best = key;
+        best_hold = hold;
+      }
+    }
+    if (!std::isfinite(best_score)) {  // No visible target: look along the walk.
+      best = GazeKey{start_s, keys->empty() ? 0.0 : 1.0, p + 2.0 * (Pos(start_s + 1.0) - p)};
+      best_hold = o_.hold_max_s;
+    }
+    *next_s = start_s + best.turn_s + best_hold;
+    return best;
+  }
+
+  // Mean and worst view score, averaged, over [t0, t1] (every 0.5 s and the end) with keys.
+  double WindowScore(const std::vector<GazeKey>& keys, double t0, double t1,
+                     double duration) const {
+    t1 = std::min(t1, duration);
+    const int n = std::max(1, static_cast<int>(std::ceil((t1 - t0) / 0.5)));
+    double sum = 0, worst = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= n; ++i) {
+      const double t = t0 + (t1 - t0) * i / n;
+      const Vector3d p = Pos(t);
+      const double s = scorer_.Score(p, gaze_.At(keys, t, p));
+      sum += s;
+      worst = std::min(worst, s);
+    }
+    return 0.5 * (sum / (n + 1) + worst);
+  }
+
+  static constexpr int kCandidates = 48;
+  const RayCaster& caster_;
+  const Path& path_;
+  const HandheldOptions& o_;
+  Gaze gaze_;
+  ViewScorer scorer_;
+};
+
+// The rotation noise of a handheld camera: slow gaze and roll wander plus fast small jitter.
+struct HandNoise {
+  SmoothNoise gaze_yaw, gaze_pitch, roll, jx, jy, jz;
+  explicit HandNoise(Random& rng)
+      : gaze_yaw(rng, 0.05),
+        gaze_pitch(rng, 0.07),
+        roll(rng, 0.08),
+        jx(rng, 0.6),
+        jy(rng, 0.6),
+        jz(rng, 0.6) {}
+};
+
+// The poses along path with the planned gaze; false if a position is not free.
+bool Poses(const FreeSpace& loose, const Path& path, const std::vector<GazeKey>& keys,
+           const HandNoise& noise, const HandheldOptions& o, Trajectory* traj) {
+  const Gaze gaze(o);
+  const double deg = kPiD / 180.0;
+  for (int i = 0; i < o.frames; ++i) {
+    const double t = i / o.fps;
+    const Vector3d p = path.At(o.speed_mps * t);
+    if (!loose.Free(p)) return false;
+    YawPitch a = gaze.At(keys, t, p);
+    a.yaw += o.gaze_deg * deg * noise.gaze_yaw(t);
+    a.pitch = std::clamp(a.pitch + 0.5 * o.gaze_deg * deg * noise.gaze_pitch(t),
+                         o.pitch_min_deg * deg, o.pitch_max_deg * deg);
+    const Eigen::Matrix3d jitter =
+        (Eigen::AngleAxisd(o.jitter_deg * deg * noise.jx(t), Vector3d::UnitX()) *
+         Eigen::AngleAxisd(o.jitter_deg * deg * noise.jy(t), Vector3d::UnitY()) *
+         Eigen::AngleAxisd(o.jitter_deg * deg * noise.jz(t), Vector3d::UnitZ()))
+            .toRotationMatrix();
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = UprightRotation(a, o.roll_deg * deg * noise.roll(t)) * jitter;
+    pose.translation() = p;
+    traj->poses.push_back(MakeStampedPose(o.start_s + t, pose));
+  }
+  return true;
+}
+
 }  // namespace
 
 void HandheldOptions::Check() const {
   Ensure(frames >= 1, "trajectory: frames must be at least 1");
   Ensure(fps > 0 && std::isfinite(fps), "trajectory: fps must be positive");
-  Ensure(speed_mps > 0 && speed_mps < 10, "trajectory: speed must be in (0, 10) m/s");
-  Ensure(clearance_m > 0, "trajectory: clearance must be positive");
-  Ensure(height_min_m > 0 && height_max_m >= height_min_m, "trajectory: bad height range");
+  Ensure(speed_mps > 0 && speed_mps < 10, "trajectory: speed_mps must be in (0, 10) m/s");
+  Ensure(clearance_m > 0, "trajectory: clearance_m must be positive");
+  Ensure(height_min_m > 0 && height_max_m >= height_min_m,
+         "trajectory: need 0 < height_min_m <= height_max_m");
+  Ensure(target_min_m >= 0, "trajectory: target_min_m must not be negative");
+  Ensure(hold_min_s > 0 && hold_max_s >= hold_min_s,
+         "trajectory: need 0 < hold_min_s <= hold_max_s");
+  Ensure(turn_rate_dps > 0, "trajectory: turn_rate_dps must be positive");
+  Ensure(pitch_min_deg >= -60 && pitch_max_deg <= 60 && pitch_min_deg <= pitch_max_deg,
+         "trajectory: need -60 <= pitch_min_deg <= pitch_max_deg <= 60");
+  Ensure(view_fov_deg > 0 && view_fov_deg < 170, "trajectory: view_fov_deg must be in (0, 170)");
+  Ensure(gaze_deg >= 0 && roll_deg >= 0 && jitter_deg >= 0,
+         "trajectory: gaze_deg, roll_deg and jitter_deg must not be negative");
   Ensure(attempts >= 1, "trajectory: attempts must be at least 1");
 }
 
@@ -196,63 +488,11 @@ Trajectory MakeHandheldTrajectory(const scenes::Scene& scene, const RayCaster& c
     Random rng(o.seed * 1000003ull + attempt);
     std::vector<Vector3d> w;
     if (!Waypoints(space, scene, o, rng, o.speed_mps * duration, &w)) continue;
-    // Pad the ends so that the spline passes through every waypoint.
-    w.insert(w.begin(), 2 * w[0] - w[1]);
-    w.push_back(2 * w.back() - w[w.size() - 2]);
-    // Dense arc-length table.
-    std::vector<Vector3d> dense;
-    for (size_t s = 1; s + 2 < w.size(); ++s)
-      for (int i = 0; i < 100; ++i)
-        dense.push_back(CatmullRom(w[s - 1], w[s], w[s + 1], w[s + 2], i / 100.0));
-    dense.push_back(w[w.size() - 2]);
-    std::vector<double> arc(dense.size(), 0.0);
-    for (size_t i = 1; i < dense.size(); ++i)
-      arc[i] = arc[i - 1] + (dense[i] - dense[i - 1]).norm();
-    const SmoothNoise gaze(rng, 0.05), pitch(rng, 0.07), jx(rng, 0.6), jy(rng, 0.6), jz(rng, 0.6);
+    const Path path(std::move(w));
+    const HandNoise noise(rng);
+    const std::vector<GazeKey> keys = GazePlanner(caster, path, o).Plan(rng, duration);
     Trajectory traj;
-    bool ok = true;
-    size_t seg = 0;
-    const auto at = [&](double s) {
-      while (seg + 1 < arc.size() && arc[seg + 1] < s)
-        ++seg;
-      if (seg + 1 >= arc.size()) return dense.back();
-      const double f = (s - arc[seg]) / std::max(arc[seg + 1] - arc[seg], 1e-9);
-      return Vector3d(dense[seg] + f * (dense[seg + 1] - dense[seg]));
-    };
-    for (int i = 0; i < o.frames && ok; ++i) {
-      const double t = i / o.fps;
-      const double s = std::min(o.speed_mps * t, arc.back());
-      const size_t saved = seg;
-      const Vector3d p = at(s);
-      const Vector3d ahead = at(std::min(s + 0.3, arc.back()));
-      seg = saved;
-      if (!loose.Free(p)) ok = false;
-      Vector3d fwd = ahead - p;
-      fwd.y() = 0;
-      if (fwd.norm() < 1e-6)
-        fwd = traj.empty() ? Vector3d(0, 0, 1)
-                           : Vector3d(traj.poses.back().WorldFromCam().linear().col(2));
-      fwd.y() = 0;
-      fwd.normalize();
-      const double deg = kPiD / 180.0;
-      fwd = Eigen::AngleAxisd(o.gaze_deg * deg * gaze(t), Vector3d::UnitY()) * fwd;
-      Vector3d z = (fwd + Vector3d(0, -0.15 + 0.1 * pitch(t), 0)).normalized();
-      Vector3d y = Vector3d(0, -1, 0) - z * z.dot(Vector3d(0, -1, 0));
-      y.normalize();
-      const Vector3d x = y.cross(z);
-      Eigen::Matrix3d r;
-      r << x, y, z;
-      const Eigen::Matrix3d jitter =
-          (Eigen::AngleAxisd(o.jitter_deg * deg * jx(t), Vector3d::UnitX()) *
-           Eigen::AngleAxisd(o.jitter_deg * deg * jy(t), Vector3d::UnitY()) *
-           Eigen::AngleAxisd(o.jitter_deg * deg * jz(t), Vector3d::UnitZ()))
-              .toRotationMatrix();
-      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-      pose.linear() = r * jitter;
-      pose.translation() = p;
-      traj.poses.push_back(MakeStampedPose(o.start_s + t, pose));
-    }
-    if (ok) {
+    if (Poses(loose, path, keys, noise, o, &traj)) {
       traj.source = "builtin:handheld(seed=" + std::to_string(o.seed) + ")";
       return traj;
     }

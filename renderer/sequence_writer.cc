@@ -188,12 +188,16 @@ SequenceStats RenderSequence(const PathTracer& tracer, const PinholeCamera& came
     }
     todo.push_back(i);
   }
+  stats.depth =
+      DepthStatistics(options.statistics_depths_m.empty() ? tracer.options().layer_depths_m
+                                                          : options.statistics_depths_m);
   ProgressBar bar("render", static_cast<int>(todo.size()), options.progress);
   const auto start = std::chrono::steady_clock::now();
   for (int i : todo) {
     const RenderedFrame frame = tracer.Render(camera, poses.poses[i].WorldFromCam(), i);
     WriteFrame(dir, FrameStem(i), frame, camera, tracer.options(), options.exposure);
     stats.rays += frame.rays;
+    stats.depth.AddFrame(frame.depth_m, camera.guard_px);
     ++stats.rendered;
     bar.Advance();
   }

@@ -7,11 +7,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "core/trajectory.h"
 #include "renderer/camera.h"
+#include "renderer/depth_statistics.h"
 #include "renderer/path_tracer.h"
 
 namespace codedvo::renderer {
@@ -23,6 +25,8 @@ struct SequenceOptions {
   bool resume = false;            // Skip frames whose files all exist.
   double exposure = 1.0;          // rgb/ = sRGB(clamp(exposure * linear, 0, 1)).
   bool progress = false;          // Draw a progress bar with ETA on stderr.
+  // Depth samples of SequenceStats::depth's layer occupancy; empty: the tracer's layer_depths_m.
+  std::vector<double> statistics_depths_m;
 
   // Throws codedvo::Error naming the first field out of range.
   void Check() const;
@@ -35,6 +39,8 @@ struct SequenceStats {
   int skipped = 0;       // Frames skipped by --resume.
   double seconds = 0.0;  // Wall time spent rendering.
   uint64_t rays = 0;     // Rays traced.
+  // Depth of the frames rendered by this run, W x H as depth/ holds it (guard band left out).
+  DepthStatistics depth;
 };
 
 // "i/N" -> (i, N), 0 <= i < N. Throws naming the value otherwise.

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/json_fields.h"
+#include "renderer/depth_statistics.h"
 #include "renderer/handheld_trajectory.h"
 #include "renderer/ray_caster.h"
 #include "renderer/sequence_writer.h"
@@ -39,10 +40,15 @@ TEST(HandheldTrajectory, SmoothCollisionFreeUprightAndSeeded) {
     EXPECT_NEAR(a.poses[i].timestamp_s, i / 30.0, 1e-12);
     EXPECT_GT(pose.linear().col(1).dot(Eigen::Vector3d(0, -1, 0)), 0.9);  // Camera y ~ down.
     const Eigen::Vector3d p = pose.translation();
+    EXPECT_LT(std::fabs(pose.linear().col(0).y()), std::sin(5 * M_PI / 180));  // Small roll.
     if (i > 0) {
-      const double step = (p - a.poses[i - 1].WorldFromCam().translation()).norm();
+      const Eigen::Isometry3d prev = a.poses[i - 1].WorldFromCam();
+      const double step = (p - prev.translation()).norm();
       EXPECT_LT(step, 0.03);  // 0.4 m/s at 30 fps is 1.3 cm per frame.
       EXPECT_GT(step, 0.005);
+      // Turns toward look-at targets are smooth: below 90 deg/s, 3 deg per frame.
+      EXPECT_LT(Eigen::AngleAxisd(prev.linear().transpose() * pose.linear()).angle(),
+                3 * M_PI / 180);
     }
     // Clearance: no surface within 0.2 m in any of 26 directions.
     for (int x = -1; x <= 1; ++x)
@@ -193,6 +199,29 @@ TEST(Sequence, GuardBandPadsLinearAndLayersAndCropsRgbAndDepth) {
       EXPECT_EQ(depth.At(x, y), z.At(x + 3, y + 3));
 }
 
+// SequenceStats::depth holds the depth of the frames rendered, as depth/ stores it (W x H, the
+// guard band left out), with the tracer's layer depths unless statistics_depths_m names others.
+TEST(Sequence, DepthStatisticsOfTheRenderedFramesWithoutTheGuardBand) {
+  testing::TempDir dir;
+  Fixture f;
+  f.camera.guard_px = 3;
+  const PathTracer tracer(f.scene, f.render);
+  SequenceOptions o;
+  o.out_dir = dir / "a";
+  const SequenceStats st = RenderSequence(tracer, f.camera, Line(2), o, {});
+  ASSERT_EQ(st.depth.frames(), 2);
+  EXPECT_EQ(st.depth.pixels(), 2u * 16 * 12);
+  EXPECT_EQ(st.depth.layer_depths_m(), f.render.layer_depths_m);
+  DepthStatistics from_files(f.render.layer_depths_m);
+  for (const char* name : {"depth/000000.exr", "depth/000001.exr"})
+    from_files.AddFrame(ReadDepth(dir / "a" / name, 1.0));
+  EXPECT_EQ(st.depth.ToJson(), from_files.ToJson());
+  EXPECT_GT(st.depth.per_frame()[1].median_m, 1.0);
+  o.out_dir = dir / "b";
+  o.statistics_depths_m = {1.0, 10.0};
+  EXPECT_EQ(RenderSequence(tracer, f.camera, Line(2), o, {}).depth.LayerOccupancy().size(), 2u);
+}
+
 int RunCli(const std::string& args, const fs::path& log) {
   const std::string cmd = std::string(CODEDVO_CLI) + " " + args + " > " + log.string() + " 2>&1";
   return std::system(cmd.c_str());
@@ -230,8 +259,18 @@ TEST(RenderCli, BadTrajectoryAndBadSceneGiveClearErrorsAndNoOutput) {
                    dir / "log4"),
             0)
       << ReadTextFile(dir / "log4");
-  EXPECT_TRUE(fs::exists(dir / "ok" / "render.json"));
   EXPECT_TRUE(fs::exists(dir / "ok" / "rgb" / "000000.png"));
+  // The run record holds the depth statistics over the default bank's 27 layers.
+  const nlohmann::json depth =
+      ReadJsonFile((dir / "ok" / "render.json").string())["stats"]["depth"];
+  EXPECT_EQ(depth["frames"], 1);
+  EXPECT_EQ(depth["pixels"], 48);
+  EXPECT_EQ(depth["layer_depths_m"].size(), 27u);
+  double occupancy = 0;
+  for (double a : depth["layer_occupancy"])
+    occupancy += a;
+  EXPECT_NEAR(occupancy, 1.0, 1e-12);
+  EXPECT_GT(depth["depth_m"]["p50"].get<double>(), 0.3);
 }
 
 }  // namespace
