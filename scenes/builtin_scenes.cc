@@ -351,6 +351,74 @@ std::vector<int> BookMaterials(Builder& b, Rng& rng) {
   return out;
 }
 
+// Potted plant: a pot and a crown of leaf boxes at random yaws and heights.
+void Plant(Builder& b, Rng& rng, Vec3f base, float height, int pot, int leaves) {
+  const float r = 0.12f + 0.05f * rng.Uniform();
+  b.Box({base.x, 0.2f, base.z}, {r, 0.2f, r}, pot);
+  for (int i = 0; i < 5; ++i) {
+    const float y = 0.45f + (height - 0.55f) * (i + rng.Uniform()) / 5;
+    // One draw per statement: the order of evaluation of function arguments is unspecified.
+    const float w = 0.12f + 0.14f * rng.Uniform();
+    const float dx = rng.Range(-0.08f, 0.08f), dz = rng.Range(-0.08f, 0.08f);
+    const float depth = 0.03f + 0.05f * rng.Uniform();
+    const float yaw = rng.Range(0.0f, kPi);
+    b.Box({base.x + dx, y, base.z + dz}, {w, 0.1f, depth}, leaves, yaw, 0.3f);
+  }
+}
+
+// Floor lamp: base plate, pole and a shade (not emissive).
+void FloorLamp(Builder& b, Vec3f base, int metal, int shade) {
+  b.Box({base.x, 0.015f, base.z}, {0.16f, 0.015f, 0.16f}, metal);
+  b.Box({base.x, 0.8f, base.z}, {0.015f, 0.78f, 0.015f}, metal);
+  b.Box({base.x, 1.62f, base.z}, {0.2f, 0.14f, 0.2f}, shade, 0.3f);
+}
+
+// Armchair centred at (x, z) facing local +z rotated by yaw: seat, back and two arms.
+void Armchair(Builder& b, float x, float z, float yaw, int fabric) {
+  const float cs = std::cos(yaw), sn = std::sin(yaw);
+  const auto at = [&](float lx, float y, float lz) {
+    return Vec3f{x + cs * lx + sn * lz, y, z - sn * lx + cs * lz};
+  };
+  b.Box(at(0, 0.22f, 0.05f), {0.38f, 0.22f, 0.36f}, fabric, yaw);
+  b.Box(at(0, 0.6f, -0.33f), {0.38f, 0.22f, 0.09f}, fabric, yaw);
+  b.Box(at(-0.42f, 0.33f, 0.0f), {0.08f, 0.33f, 0.42f}, fabric, yaw);
+  b.Box(at(0.42f, 0.33f, 0.0f), {0.08f, 0.33f, 0.42f}, fabric, yaw);
+}
+
+// Low cabinet (half-extents half before the yaw) with things on it: a vase (things[0]) and a
+// stack of three books (random others of things).
+void Cabinet(Builder& b, Rng& rng, Vec3f base, Vec3f half, float yaw, int wood,
+             const std::vector<int>& things) {
+  const float cs = std::cos(yaw), sn = std::sin(yaw);
+  const auto at = [&](float lx, float y) { return Vec3f{base.x + cs * lx, y, base.z - sn * lx}; };
+  b.Box({base.x, half.y, base.z}, half, wood, yaw);
+  const float top = 2 * half.y;
+  b.Box(at(-0.5f * half.x, top + 0.13f), {0.06f, 0.13f, 0.06f}, things[0], yaw);
+  for (int i = 0; i < 3; ++i) {
+    const int book = things[1 + rng.Next() % (things.size() - 1)];
+    const float turn = rng.Range(-0.3f, 0.3f);
+    b.Box(at(0.4f * half.x, top + 0.02f + 0.04f * i), {0.14f - 0.015f * i, 0.02f, 0.1f}, book,
+          yaw + turn);
+  }
+}
+
+// The living room's free corners (drawn after the rest, which they leave in place): an
+// armchair and a side table with a lamp, a floor lamp, a cabinet and a second plant.
+void LivingRoomCorners(Builder& b, Rng& rng, int fabric, int wood, int metal, int pot, int plant,
+                       const std::vector<int>& books) {
+  const float chair_x = rng.Range(1.6f, 1.8f), chair_z = rng.Range(1.3f, 1.5f);
+  Armchair(b, chair_x, chair_z, kPi + rng.Range(0.55f, 0.75f), fabric);
+  Table(b, {2.55f, 0.55f, 2.1f}, {0.22f, 0.02f, 0.22f}, wood, metal);
+  const int shade = b.AddMaterial("lamp_shade", {0.85f, 0.8f, 0.65f}, -1, 0.9f);
+  b.Box({2.55f, 0.68f, 2.1f}, {0.05f, 0.1f, 0.05f}, metal);
+  b.Box({2.55f, 0.86f, 2.1f}, {0.13f, 0.09f, 0.13f}, shade, 0.2f);
+  FloorLamp(b, {rng.Range(-2.6f, -2.4f), 0.0f, -2.2f}, metal, shade);
+  const float cabinet_x = rng.Range(-1.5f, -1.3f);
+  Cabinet(b, rng, {cabinet_x, 0.0f, 2.26f}, {0.5f, 0.32f, 0.2f}, 0.0f, wood,
+          {pot, books[0], books[1], books[2]});
+  Plant(b, rng, {2.55f, 0.0f, -2.15f}, 1.3f, pot, plant);
+}
+
 Scene LivingRoom(uint64_t seed) {
   Rng rng(seed);
   Builder b("livingroom");
@@ -410,14 +478,27 @@ Scene LivingRoom(uint64_t seed) {
     else
       b.Poster({2.98f, 1.6f, rng.Range(1.2f, 1.8f)}, {0.35f, 0.3f, 0.01f}, mat, -kPi / 2);
   }
-  // Plant pot and a floor lamp.
-  b.Box({-2.5f, 0.25f, 2.1f}, {0.18f, 0.25f, 0.18f},
-        b.AddMaterial("pot", {0.6f, 0.3f, 0.2f}, -1, 0.7f));
-  b.Box({-2.5f, 0.85f, 2.1f}, {0.3f, 0.35f, 0.3f},
-        b.AddMaterial("plant", {1, 1, 1}, b.AddTexture(Fabric(rng.Next(), {0.15f, 0.4f, 0.12f})),
-                      0.9f),
-        0.4f);
+  // Plant pot.
+  const int pot = b.AddMaterial("pot", {0.6f, 0.3f, 0.2f}, -1, 0.7f);
+  b.Box({-2.5f, 0.25f, 2.1f}, {0.18f, 0.25f, 0.18f}, pot);
+  const int plant = b.AddMaterial("plant", {1, 1, 1},
+                                  b.AddTexture(Fabric(rng.Next(), {0.15f, 0.4f, 0.12f})), 0.9f);
+  b.Box({-2.5f, 0.85f, 2.1f}, {0.3f, 0.35f, 0.3f}, plant, 0.4f);
+  LivingRoomCorners(b, rng, fabric, table_wood, metal, pot, plant, books);
   return b.Take();
+}
+
+// The dining room's free corners (drawn after the rest, which they leave in place): two
+// plants and a cabinet on the x0 wall.
+void DiningRoomCorners(Builder& b, Rng& rng, int wood, int vase, const std::vector<int>& books) {
+  const int pot = b.AddMaterial("pot", {0.55f, 0.32f, 0.22f}, -1, 0.7f);
+  const int leaves = b.AddMaterial("plant", {1, 1, 1},
+                                   b.AddTexture(Fabric(rng.Next(), {0.18f, 0.42f, 0.14f})), 0.9f);
+  Plant(b, rng, {-2.1f, 0.0f, -1.85f}, 1.3f, pot, leaves);
+  Plant(b, rng, {2.1f, 0.0f, 1.85f}, 1.1f, pot, leaves);
+  const float cabinet_z = rng.Range(1.1f, 1.4f);
+  Cabinet(b, rng, {-2.28f, 0.0f, cabinet_z}, {0.5f, 0.4f, 0.2f}, kPi / 2, wood,
+          {vase, books[3], books[4], books[5]});
 }
 
 Scene DiningRoom(uint64_t seed) {
@@ -469,6 +550,7 @@ Scene DiningRoom(uint64_t seed) {
     else
       b.Poster({-2.49f, 1.6f, rng.Range(-0.5f, 0.5f)}, {0.45f, 0.35f, 0.01f}, mat, kPi / 2);
   }
+  DiningRoomCorners(b, rng, wood, vase, books);
   return b.Take();
 }
 
