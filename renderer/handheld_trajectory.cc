@@ -306,8 +306,9 @@ class ViewScorer {
     if (depth.size() < grid_.size() / 2) return -10.0;
     const double p10 = PercentileInPlace(&depth, 10), p90 = PercentileInPlace(&depth, 90);
     const double median = PercentileInPlace(&depth, 50);
-    return std::min(p90 - p10, 2.5) / 2.5 + std::min(Structure(inverse) / 0.2, 1.0) -
-           2.0 * std::max(0.0, 1.4 - median) - 0.5 * std::max(0.0, median - 3.5) - 4.0 * miss;
+    return std::min(p90 - p10, 2.5) / 2.5 + std::min((1 / p10 - 1 / p90) / 0.6, 1.0) +
+           std::min(Structure(inverse) / 0.2, 1.0) - 2.0 * std::max(0.0, 1.4 - median) -
+           0.5 * std::max(0.0, median - 3.5) - 4.0 * miss;
   }
 
  private:

@@ -7,13 +7,15 @@
 //   hit) by the score of the views it gives: from each position it will be looked at from
 //   (every 0.5 s of the turn toward it and of its hold), a coarse 12 x 9 ray grid over
 //   view_fov_deg gives planar depths and
-//     view = min(p90 - p10, 2.5 m) / 2.5 m + min(S / 0.2, 1) - 2 max(0, 1.4 m - median) / m
-//            - 0.5 max(0, median - 3.5 m) / m - 4 (fraction of rays that miss),
+//     view = min(p90 - p10, 2.5 m) / 2.5 m + min((1 / p10 - 1 / p90) / 0.6 m^-1, 1)
+//            + min(S / 0.2, 1) - 2 max(0, 1.4 m - median) / m - 0.5 max(0, median - 3.5 m) / m
+//            - 4 (fraction of rays that miss),
 //   S the fraction of grid points where the inverse depth bends (second difference along a
-//   row or column above 0.03 / m: zero on planes, high at furniture edges). A candidate scores
-//   the average of the mean and the worst view, plus 0.3 min(turn / 50 deg, 1) (somewhere new)
-//   plus 0.15 u (u uniform in [0, 1), variety). So views hold furniture in front of walls and
-//   the room's depth instead of one wall. A target is held for a random time in
+//   row or column above 0.03 / m: zero on planes, high at furniture edges); the spread in
+//   inverse depth (defocus is linear in it) rewards near content. A candidate scores the
+//   average of the mean and the worst view, plus 0.3 min(turn / 50 deg, 1) (somewhere new) plus
+//   0.15 u (u uniform in [0, 1), variety). So views hold furniture in front of walls and the
+//   room's depth instead of one wall. A target is held for a random time in
 //   [hold_min_s, hold_max_s], then the camera turns to the next one, yaw and pitch blended by a
 //   smoothstep over (turn angle) / turn_rate_dps (at least 0.8 s). Pitch stays within the
 //   limits, roll is a slow small wander (the camera stays upright), and a slow gaze wander and a
