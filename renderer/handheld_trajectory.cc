@@ -251,6 +251,7 @@ struct GazeKey {
   double start_s = 0;
   double turn_s = 0;
   Vector3d target;
+  double yaw_turn = 0;  // The yaw turn at start_s, rad: its side stays as the camera moves.
 };
 
 class Gaze {
@@ -266,7 +267,8 @@ class Gaze {
     if (k > 0 && u < 1.0) {
       const YawPitch from = Toward(keys[k - 1].target, p);
       const double w = u <= 0 ? 0.0 : u * u * (3 - 2 * u);
-      a.yaw = from.yaw + w * WrapPi(a.yaw - from.yaw);
+      const double turn = keys[k].yaw_turn + WrapPi(a.yaw - from.yaw - keys[k].yaw_turn);
+      a.yaw = from.yaw + w * turn;
       a.pitch = from.pitch + w * (a.pitch - from.pitch);
     }
     return a;
@@ -374,7 +376,8 @@ class GazePlanner {
       double turn = 0;
       if (!keys->empty()) {
         const YawPitch from = gaze_.At(*keys, start_s, p), to = gaze_.Toward(key.target, p);
-        turn = std::hypot(WrapPi(to.yaw - from.yaw), to.pitch - from.pitch);
+        key.yaw_turn = WrapPi(to.yaw - from.yaw);
+        turn = std::hypot(key.yaw_turn, to.pitch - from.pitch);
         key.turn_s = std::max(0.8, turn / (o_.turn_rate_dps * deg));
       }
       keys->push_back(key);
@@ -390,6 +393,8 @@ class GazePlanner {
     }
     if (!std::isfinite(best_score)) {  // No visible target: look along the walk.
       best = GazeKey{start_s, keys->empty() ? 0.0 : 1.0, p + 2.0 * (Pos(start_s + 1.0) - p)};
+      if (!keys->empty())
+        best.yaw_turn = WrapPi(gaze_.Toward(best.target, p).yaw - gaze_.At(*keys, start_s, p).yaw);
       best_hold = o_.hold_max_s;
     }
     *next_s = start_s + best.turn_s + best_hold;

@@ -5,6 +5,7 @@
 // ICL-NUIM intrinsics scaled by 1/4.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "core/depth_layers.h"
@@ -27,14 +28,19 @@ PinholeCamera QuarterVga() {
   return cam;
 }
 
-DepthStatistics SequenceDepth(const std::string& name) {
+struct Sequence {
+  Trajectory poses;
+  DepthStatistics depth{LinspaceDepthsM(0.5, 6.0, 27)};
+};
+
+Sequence DefaultSequence(const std::string& name) {
   const scenes::Scene scene = scenes::MakeBuiltinScene(name, 1);
   const RayCaster caster(scene);
-  const Trajectory poses = MakeHandheldTrajectory(scene, caster, HandheldOptions());
-  DepthStatistics stats(LinspaceDepthsM(0.5, 6.0, 27));
-  for (const StampedPose& pose : poses.poses)
-    stats.AddFrame(RenderPrimaryDepth(caster, QuarterVga(), pose.WorldFromCam()));
-  return stats;
+  Sequence s;
+  s.poses = MakeHandheldTrajectory(scene, caster, HandheldOptions());
+  for (const StampedPose& pose : s.poses.poses)
+    s.depth.AddFrame(RenderPrimaryDepth(caster, QuarterVga(), pose.WorldFromCam()));
+  return s;
 }
 
 class HandheldContent : public testing::TestWithParam<std::string> {};
@@ -47,9 +53,20 @@ class HandheldContent : public testing::TestWithParam<std::string> {};
 // - p90 - p10 of a frame's depths is at least 0.6 m in at least 80 % of the frames;
 // - at least 15 of the 27 layers of the default bank (linspace(0.5, 6, 27) m, assigned by
 //   NearestLayerInInverseDepth) hold at least 0.1 % (kOccupiedLayerFraction) of the valid pixels.
+// - and, as a handheld camera moves, upright (camera y within 25 degrees of world down, roll
+//   below 5 degrees) and turning smoothly (below 90 deg/s: 3 degrees per frame) everywhere.
 TEST_P(HandheldContent, DefaultSequenceLooksIntoTheRoom) {
-  const DepthStatistics s = SequenceDepth(GetParam());
+  const Sequence seq = DefaultSequence(GetParam());
+  const DepthStatistics& s = seq.depth;
   ASSERT_EQ(s.frames(), 300);
+  for (size_t i = 0; i < seq.poses.size(); ++i) {
+    const Eigen::Matrix3d r = seq.poses.poses[i].WorldFromCam().linear();
+    EXPECT_GT(r.col(1).dot(Eigen::Vector3d(0, -1, 0)), 0.9) << "frame " << i;
+    EXPECT_LT(std::fabs(r.col(0).y()), std::sin(5 * M_PI / 180)) << "frame " << i;
+    if (i == 0) continue;
+    const Eigen::Matrix3d prev = seq.poses.poses[i - 1].WorldFromCam().linear();
+    EXPECT_LT(Eigen::AngleAxisd(prev.transpose() * r).angle(), 3 * M_PI / 180) << "frame " << i;
+  }
   const int pixels = 160 * 120;
   int wide = 0;
   for (int i = 0; i < s.frames(); ++i) {
