@@ -200,8 +200,7 @@ class Path {
     for (size_t i = 1; i < dense_.size(); ++i)
       arc_[i] = arc_[i - 1] + (dense_[i] - dense_[i - 1]).norm();
   }
-  double Length() const { return arc_.back(); }
-  // The point at arc length s, clamped to [0, Length()].
+  // The point at arc length s, clamped to the spline's length.
   Vector3d At(double s) const {
     s = std::clamp(s, 0.0, arc_.back());
     const size_t hi = std::lower_bound(arc_.begin(), arc_.end(), s) - arc_.begin();
