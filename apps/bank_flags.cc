@@ -95,7 +95,7 @@ void AddMaskFlags(CLI::App* command, BankFlags* flags) {
                    "noll: coefficient i multiplies the Noll polynomial Z_{i+1} (first = piston), "
                    "h = sum a Z on the unit disc; phasecam3d: PhaseCam3D's sampled basis "
                    "(--zernike-basis-file), h = max(0, u2 a + reference wavelength)")
-      ->check(CLI::IsMember({"noll", "phasecam3d"}))
+      ->check(CLI::IsMember(EnumNames(optics::kZernikeBasisNames)))
       ->capture_default_str();
   command
       ->add_option("--zernike-basis-file", flags->zernike_basis_file,
@@ -205,7 +205,8 @@ optics::PupilMap ResolveHeightMap(const BankFlags& flags, const optics::OpticsOp
     return optics::ReadHeightMap(flags.height_map, options.pupil_samples);
   const std::vector<double> coefficients = optics::ReadZernikeCoefficients(flags.zernike);
   optics::PupilMap map;
-  if (flags.zernike_basis == "noll") {
+  if (ParseEnum(optics::kZernikeBasisNames, flags.zernike_basis, "zernike basis") ==
+      optics::ZernikeBasisKind::kNoll) {
     Ensure(flags.zernike_basis_file.empty(),
            "--zernike-basis-file needs --zernike-basis phasecam3d (noll polynomials are computed)");
     map = optics::HeightMapFromNoll(coefficients, options.pupil_samples, options.pupil_extent);

@@ -17,6 +17,7 @@
 
 #include "apps/bank_flags.h"
 #include "apps/commands.h"
+#include "apps/flag_names.h"
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/json_fields.h"
@@ -277,23 +278,23 @@ void AddCodeCommand(CLI::App& app, const CommandContext& context) {
                       "depth_scale, png_bits, noise {model, sigma, full_well_electrons, "
                       "read_noise_electrons, seed}; flags override it");
   f->model_opt = command->add_option("--model", f->model, "image formation model")
-                     ->check(CLI::IsMember({"linear", "layered"}))
+                     ->check(CLI::IsMember(EnumNames(optics::kCodingModelNames)))
                      ->capture_default_str();
   f->border_opt = command->add_option("--border", f->border, "values outside the image")
-                      ->check(CLI::IsMember({"zero", "reflect"}))
+                      ->check(CLI::IsMember(EnumNames(optics::kBorderModeNames)))
                       ->capture_default_str();
   f->colorspace_opt =
       command
           ->add_option("--colorspace", f->colorspace,
                        "srgb: linearise 8/16-bit PNG inputs and sRGB-encode PNG outputs; "
                        "srgb-as-linear: blur raw code values like CodedVO")
-          ->check(CLI::IsMember({"srgb", "srgb-as-linear"}))
+          ->check(CLI::IsMember(EnumNames(optics::kColorspaceNames)))
           ->capture_default_str();
   f->invalid_opt = command
                        ->add_option("--invalid-depth", f->invalid_depth,
                                     "depth 0, negative, NaN or inf: error, or map to the far / "
                                     "near layer")
-                       ->check(CLI::IsMember({"error", "far", "near"}))
+                       ->check(CLI::IsMember(EnumNames(optics::kInvalidDepthPolicyNames)))
                        ->capture_default_str();
   f->scale_opt = command
                      ->add_option("--depth-scale", f->depth_scale,
@@ -305,7 +306,7 @@ void AddCodeCommand(CLI::App& app, const CommandContext& context) {
                     ->check(CLI::IsMember({8, 16}))
                     ->capture_default_str();
   f->noise_opt = command->add_option("--noise", f->noise, "sensor noise model (default off)")
-                     ->check(CLI::IsMember({"none", "gaussian", "poisson-gaussian"}))
+                     ->check(CLI::IsMember(EnumNames(optics::kNoiseModelNames)))
                      ->capture_default_str();
   f->sigma_opt = command
                      ->add_option("--noise-sigma", f->noise_sigma,
@@ -341,13 +342,14 @@ void AddCodeCommand(CLI::App& app, const CommandContext& context) {
       ->capture_default_str();
   command->add_flag("--quiet", f->quiet, "no progress bar");
   auto bank_flags = AddBankFlags(command, /*allow_bank=*/true);
-  command->callback([bank_flags, f, &context] {
+  const FieldFlags fields = {{"invalid_depth", "--invalid-depth"}, {"fft_size", "--fft-size"}};
+  command->callback(NamingFlags(fields, [bank_flags, f, &context] {
     if (!f->dataset.empty()) {
       RunBatch(*bank_flags, *f, context);
     } else {
       RunSingle(*bank_flags, *f, context);
     }
-  });
+  }));
 }
 
 }  // namespace codedvo::apps

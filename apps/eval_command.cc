@@ -10,6 +10,7 @@
 
 #include "apps/commands.h"
 #include "apps/eval_inputs.h"
+#include "apps/flag_names.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/run_record.h"
@@ -43,6 +44,7 @@ void AddTrajectoryFlags(CLI::App* command, TrajectoryFlags* flags, const std::st
       ->add_option("--align", flags->align,
                    "Alignment of the estimate onto the reference: se3 (evo -a), sim3 (evo "
                    "-as) or none")
+      ->check(CLI::IsMember(EnumNames(kAlignmentModeNames)))
       ->capture_default_str();
   command
       ->add_option("--max-diff", flags->max_diff_s,
@@ -152,13 +154,7 @@ void RunRpe(const RpeFlags& flags, const CommandContext& context) {
   options.align = ParseAlignmentMode(flags.trajectory.align);
   options.association = {flags.trajectory.max_diff_s, flags.trajectory.offset_s};
   options.delta = flags.delta;
-  if (flags.delta_unit == "f") {
-    options.delta_unit = RpeDeltaUnit::kFrames;
-  } else if (flags.delta_unit == "s") {
-    options.delta_unit = RpeDeltaUnit::kSeconds;
-  } else {
-    throw Error("--delta-unit: expected f (frames) or s (seconds), got '" + flags.delta_unit + "'");
-  }
+  options.delta_unit = ParseRpeDeltaUnit(flags.delta_unit);
   options.all_pairs = flags.all_pairs;
   options.Check();
   const Trajectory gt = LoadGroundTruth(flags.trajectory.gt, flags.trajectory.icl_nuim);
@@ -271,7 +267,8 @@ void AddEvalCommand(CLI::App& app, const CommandContext& context) {
   CLI::App* ate_cmd = eval->add_subcommand(
       "ate", "Absolute trajectory error (translation), as evo_ape tum GT EST -a / -as");
   AddTrajectoryFlags(ate_cmd, ate.get(), "se3");
-  ate_cmd->callback([ate, &context] { RunAte(*ate, context); });
+  ate_cmd->callback(
+      NamingFlags(TrajectoryFieldFlags(), [ate, &context] { RunAte(*ate, context); }));
 
   auto rpe = std::make_shared<RpeFlags>();
   CLI::App* rpe_cmd = eval->add_subcommand(
@@ -280,10 +277,13 @@ void AddEvalCommand(CLI::App& app, const CommandContext& context) {
   rpe_cmd->add_option("--delta", rpe->delta, "Pose pair distance, in --delta-unit")
       ->capture_default_str();
   rpe_cmd->add_option("--delta-unit", rpe->delta_unit, "f: frames (evo), s: seconds")
+      ->check(CLI::IsMember(EnumNames(kRpeDeltaUnitNames)))
       ->capture_default_str();
   rpe_cmd->add_flag("--all-pairs", rpe->all_pairs,
                     "Use every pair (i, i+delta) instead of consecutive pairs (evo --all_pairs)");
-  rpe_cmd->callback([rpe, &context] { RunRpe(*rpe, context); });
+  FieldFlags rpe_fields = TrajectoryFieldFlags();
+  rpe_fields.insert(rpe_fields.end(), {{"delta", "--delta"}, {"delta_unit", "--delta-unit"}});
+  rpe_cmd->callback(NamingFlags(rpe_fields, [rpe, &context] { RunRpe(*rpe, context); }));
 
   auto depth = std::make_shared<DepthFlags>();
   CLI::App* depth_cmd =
@@ -310,7 +310,10 @@ void AddEvalCommand(CLI::App& app, const CommandContext& context) {
   depth_cmd->add_flag("--json", depth->json, "Print one JSON object instead of text");
   depth_cmd->add_flag("--icl-nuim", depth->icl_nuim,
                       "Ground truth is ICL-NUIM (PNG x5000; a folder is read as ICL-NUIM)");
-  depth_cmd->callback([depth, &context] { RunDepth(*depth, context); });
+  const FieldFlags depth_fields = {{"max_depth_m", "--max-depth"},
+                                   {"gt_depth_scale", "--depth-scale"},
+                                   {"pred_depth_scale", "--pred-depth-scale"}};
+  depth_cmd->callback(NamingFlags(depth_fields, [depth, &context] { RunDepth(*depth, context); }));
 }
 
 }  // namespace codedvo::apps

@@ -1,5 +1,6 @@
-// codedvo: the one command-line entry point. Only this file catches exceptions: it prints one
-// line and exits non-zero.
+// codedvo: the one command-line entry point. Only this file catches exceptions (besides
+// apps/flag_names.h's NamingFlags, which rethrows naming the flag): it prints one line and exits
+// non-zero.
 #include <cstdio>
 #include <exception>
 #include <string>

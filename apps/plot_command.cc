@@ -9,6 +9,7 @@
 
 #include "apps/commands.h"
 #include "apps/eval_inputs.h"
+#include "apps/flag_names.h"
 #include "core/depth_io.h"
 #include "core/error.h"
 #include "core/image_io.h"
@@ -204,7 +205,9 @@ void AddPlotCommand(CLI::App& app, const CommandContext& context) {
   t->add_option("--est", traj->est, "Estimated trajectory (TUM); repeat for several")->required();
   t->add_option("--label", traj->labels, "Legend label per --est (default: file stem)");
   t->add_option("--out", traj->out, "Output PNG (run record beside it, .json)")->required();
-  t->add_option("--align", traj->align, "se3, sim3 or none")->capture_default_str();
+  t->add_option("--align", traj->align, "se3, sim3 or none")
+      ->check(CLI::IsMember(EnumNames(kAlignmentModeNames)))
+      ->capture_default_str();
   t->add_option("--max-diff", traj->max_diff_s, "Association max time difference, seconds")
       ->capture_default_str();
   t->add_option("--offset", traj->offset_s, "Offset added to estimate timestamps, seconds")
@@ -213,7 +216,9 @@ void AddPlotCommand(CLI::App& app, const CommandContext& context) {
   t->add_option("--width", traj->plot.width_px, "Figure width, pixels")->capture_default_str();
   t->add_option("--height", traj->plot.height_px, "Figure height, pixels")->capture_default_str();
   t->add_option("--title", traj->plot.title, "Title prefix (the ATE of each estimate follows)");
-  t->callback([traj, &context] { RunTrajectoryPlot(*traj, context); });
+  FieldFlags traj_fields = TrajectoryFieldFlags();
+  traj_fields.insert(traj_fields.end(), {{"width_px", "--width"}, {"height_px", "--height"}});
+  t->callback(NamingFlags(traj_fields, [traj, &context] { RunTrajectoryPlot(*traj, context); }));
 
   auto depth = std::make_shared<DepthPlotFlags>();
   CLI::App* d = plot->add_subcommand(
@@ -239,7 +244,10 @@ void AddPlotCommand(CLI::App& app, const CommandContext& context) {
       ->capture_default_str();
   d->add_option("--tile-width", depth->grid.tile_width_px, "Cell width, pixels")
       ->capture_default_str();
-  d->callback([depth, &context] { RunDepthPlot(*depth, context); });
+  const FieldFlags depth_fields = {{"tile_width_px", "--tile-width"},
+                                   {"min_depth_m", "--min-depth"},
+                                   {"max_depth_m", "--max-depth"}};
+  d->callback(NamingFlags(depth_fields, [depth, &context] { RunDepthPlot(*depth, context); }));
 }
 
 }  // namespace codedvo::apps

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
+#include "apps/flag_names.h"
 #include "core/depth_layers.h"
 #include "core/error.h"
 #include "core/progress.h"
@@ -190,7 +191,12 @@ void AddRenderCommand(CLI::App& app, const CommandContext& context) {
   c->add_flag("--resume", f->sequence.resume, "Skip frames whose files all exist");
   c->add_flag("--quiet", f->quiet, "No progress bar or summary");
   c->add_option("--out", f->sequence.out_dir, "Output sequence folder")->required();
-  c->callback([f, &context] { RunRender(*f, context); });
+  // The fields the renderer's messages name that a flag sets (flag_names.h).
+  const FieldFlags fields = {
+      {"scale", "--scale"}, {"spp", "--spp"},        {"max_bounces", "--max-bounces"},
+      {"fx", "--fx"},       {"fy", "--fy"},          {"cx", "--cx"},
+      {"cy", "--cy"},       {"guard_px", "--guard"}, {"exposure", "--exposure"}};
+  c->callback(NamingFlags(fields, [f, &context] { RunRender(*f, context); }));
 }
 
 }  // namespace codedvo::apps

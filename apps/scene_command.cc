@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
+#include "apps/flag_names.h"
 #include "core/run_record.h"
 #include "scenes/builtin_scenes.h"
 #include "scenes/gltf_writer.h"
@@ -53,13 +54,15 @@ void AddSceneCommand(CLI::App& app, const CommandContext& context) {
   auto info = std::make_shared<SceneFlags>();
   CLI::App* info_cmd = scene->add_subcommand("info", "Print a scene's counts and bounds as JSON");
   AddSourceFlags(info_cmd, info.get());
-  info_cmd->callback([info] { std::printf("%s\n", Summary(Load(*info)).dump(2).c_str()); });
+  const FieldFlags fields = {{"scale", "--scale"}};
+  info_cmd->callback(
+      NamingFlags(fields, [info] { std::printf("%s\n", Summary(Load(*info)).dump(2).c_str()); }));
 
   auto exp = std::make_shared<SceneFlags>();
   CLI::App* exp_cmd = scene->add_subcommand("export", "Write a scene as binary glTF (.glb)");
   AddSourceFlags(exp_cmd, exp.get());
   exp_cmd->add_option("out", exp->out, "Output .glb file")->required();
-  exp_cmd->callback([exp, &context] {
+  exp_cmd->callback(NamingFlags(fields, [exp, &context] {
     const scenes::Scene s = Load(*exp);
     scenes::WriteGlb(s, exp->out);
     RunRecord record;
@@ -73,7 +76,7 @@ void AddSceneCommand(CLI::App& app, const CommandContext& context) {
     rec.replace_extension(".json");
     WriteRunRecord(rec, context.command_line, record);
     std::printf("wrote %s (%zu triangles)\n", exp->out.string().c_str(), s.triangles.size());
-  });
+  }));
 }
 
 }  // namespace codedvo::apps

@@ -7,6 +7,7 @@
 
 #include "apps/commands.h"
 #include "apps/eval_inputs.h"
+#include "apps/flag_names.h"
 #include "core/atomic_file.h"
 #include "core/run_record.h"
 #include "evaluator/result_table.h"
@@ -57,7 +58,9 @@ void AddTableCommand(CLI::App& app, const CommandContext& context) {
   command->add_option("records", flags->records, "Run record JSON files, one row each")
       ->required()
       ->check(CLI::ExistingFile);
-  command->add_option("--format", flags->format, "md, tex or csv")->capture_default_str();
+  command->add_option("--format", flags->format, "md (Markdown), tex (LaTeX) or csv")
+      ->check(CLI::IsMember(EnumNames(kTableFormatNames)))
+      ->capture_default_str();
   command
       ->add_option("--columns", flags->columns,
                    "Stats keys to show, in order ('a.b' reaches nested keys; default: every "
@@ -68,7 +71,8 @@ void AddTableCommand(CLI::App& app, const CommandContext& context) {
   command->add_option("--out", flags->out,
                       "Write the table here (atomic; its run record goes beside it) instead of "
                       "stdout");
-  command->callback([flags, &context] { RunTable(*flags, context); });
+  const FieldFlags fields = {{"format", "--format"}, {"significant_digits", "--digits"}};
+  command->callback(NamingFlags(fields, [flags, &context] { RunTable(*flags, context); }));
 }
 
 }  // namespace codedvo::apps

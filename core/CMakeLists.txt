@@ -2,7 +2,7 @@
 # run records. Every module may use it; it uses no other module.
 codedvo_library(codedvo_core
   SOURCES
-    atomic_file.cc depth_io.cc depth_layers.cc error.cc image.cc image_io.cc json_fields.cc npy.cc parallel.cc
+    atomic_file.cc depth_io.cc depth_layers.cc enum_names.cc error.cc image.cc image_io.cc json_fields.cc npy.cc parallel.cc
     progress.cc rgbd_frames.cc run_record.cc sequence_folder.cc synthetic_rgbd.cc trajectory.cc tum_index.cc
   DEPS nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads
   PRIVATE_DEPS PkgConfig::OIIO)

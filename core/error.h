@@ -18,6 +18,10 @@ class Error : public std::runtime_error {
 // Throws Error("<path>: <message>").
 [[noreturn]] void ThrowFileError(const std::filesystem::path& path, const std::string& message);
 
+// Shortest text that reads back as value (std::to_chars: "0.02", "-1", "inf", "nan"), for the
+// "got <value>" part of messages.
+std::string NumberText(double value);
+
 // Throws Error(message) unless condition holds.
 inline void Ensure(bool condition, const std::string& message) {
   if (!condition) throw Error(message);

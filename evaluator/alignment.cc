@@ -9,25 +9,6 @@
 
 namespace codedvo {
 
-AlignmentMode ParseAlignmentMode(const std::string& name) {
-  if (name == "none") return AlignmentMode::kNone;
-  if (name == "se3") return AlignmentMode::kSe3;
-  if (name == "sim3") return AlignmentMode::kSim3;
-  throw Error("--align: expected se3, sim3 or none, got '" + name + "'");
-}
-
-std::string AlignmentModeName(AlignmentMode mode) {
-  switch (mode) {
-    case AlignmentMode::kNone:
-      return "none";
-    case AlignmentMode::kSe3:
-      return "se3";
-    case AlignmentMode::kSim3:
-      return "sim3";
-  }
-  return "none";
-}
-
 Similarity3 UmeyamaAlignment(const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& y,
                              bool with_scale) {
   Ensure(x.cols() == y.cols() && x.cols() > 0, "alignment: point sets must be non-empty and equal");

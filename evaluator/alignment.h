@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "core/enum_names.h"
+
 namespace codedvo {
 
 // y ~ scale * rotation * x + translation.
@@ -24,9 +26,17 @@ struct Similarity3 {
 // How an estimate is aligned onto the reference before errors are taken.
 enum class AlignmentMode { kNone, kSe3, kSim3 };
 
-// "none" | "se3" | "sim3"; throws codedvo::Error naming the flag for anything else.
-AlignmentMode ParseAlignmentMode(const std::string& name);
-std::string AlignmentModeName(AlignmentMode mode);
+// The modes' names (AteOptions.align, RpeOptions.align; flags and run records).
+inline constexpr EnumEntry<AlignmentMode> kAlignmentModeNames[] = {
+    {AlignmentMode::kNone, "none"}, {AlignmentMode::kSe3, "se3"}, {AlignmentMode::kSim3, "sim3"}};
+
+// Name <-> value through kAlignmentModeNames; throws "align 'x' is not one of none, se3, sim3".
+inline AlignmentMode ParseAlignmentMode(const std::string& name) {
+  return ParseEnum(kAlignmentModeNames, name, "align");
+}
+inline std::string AlignmentModeName(AlignmentMode mode) {
+  return EnumName(kAlignmentModeNames, mode);
+}
 
 // The similarity (scale fixed to 1 unless with_scale) minimising sum_i |y_i - (s R x_i + t)|^2
 // (eqs. 40-42). x, y: 3 x n, same n >= 1. Throws codedvo::Error when the covariance has rank < 2

@@ -11,8 +11,11 @@ namespace codedvo {
 
 void AssociationOptions::Check() const {
   Ensure(std::isfinite(max_diff_s) && max_diff_s >= 0,
-         "--max-diff must be a finite number of seconds >= 0");
-  Ensure(std::isfinite(offset_s), "--offset must be a finite number of seconds");
+         "association options: max_diff_s must be a finite number of seconds >= 0, got " +
+             NumberText(max_diff_s));
+  Ensure(std::isfinite(offset_s),
+         "association options: offset_s must be a finite number of seconds, got " +
+             NumberText(offset_s));
 }
 
 std::vector<std::pair<int, int>> AssociateTimestamps(const std::vector<double>& ref_s,
@@ -71,8 +74,8 @@ std::string ExplainNoMatches(const std::vector<double>& ref_s, const std::vector
                              const std::string& est_name) {
   std::ostringstream out;
   out.precision(15);
-  out << "no timestamps of " << est_name << " match " << ref_name << " within --max-diff "
-      << options.max_diff_s << " s (offset " << options.offset_s << " s): ";
+  out << "no timestamps of " << est_name << " match " << ref_name << " within max_diff_s "
+      << options.max_diff_s << " s (offset_s " << options.offset_s << " s): ";
   if (ref_s.empty() || est_s.empty()) {
     out << (ref_s.empty() ? ref_name : est_name) << " has no poses";
     return out.str();
@@ -87,7 +90,7 @@ std::string ExplainNoMatches(const std::vector<double>& ref_s, const std::vector
     if (ratio > 1e6 || ratio < 1e-6) out << "; the files may use different time units";
     out << ")";
   } else {
-    out << " (they overlap, but no pair is close enough: try a larger --max-diff or --offset)";
+    out << " (they overlap, but no pair is close enough: try a larger max_diff_s or offset_s)";
   }
   return out.str();
 }

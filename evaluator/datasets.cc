@@ -93,31 +93,6 @@ fs::path ChooseCodedFolder(const fs::path& root, const std::string& name) {
 
 }  // namespace
 
-DatasetKind ParseDatasetKind(const std::string& name) {
-  if (name == "auto") return DatasetKind::kAuto;
-  if (name == "sequence") return DatasetKind::kSequence;
-  if (name == "tum") return DatasetKind::kTum;
-  if (name == "icl-nuim") return DatasetKind::kIclNuim;
-  if (name == "codedvo") return DatasetKind::kCodedVo;
-  throw Error("dataset kind '" + name + "' is not one of auto, sequence, tum, icl-nuim, codedvo");
-}
-
-std::string DatasetKindName(DatasetKind kind) {
-  switch (kind) {
-    case DatasetKind::kAuto:
-      return "auto";
-    case DatasetKind::kSequence:
-      return "sequence";
-    case DatasetKind::kTum:
-      return "tum";
-    case DatasetKind::kIclNuim:
-      return "icl-nuim";
-    case DatasetKind::kCodedVo:
-      return "codedvo";
-  }
-  return "auto";
-}
-
 EvalDataset OpenEvalDataset(const fs::path& root, DatasetKind kind,
                             const std::string& coded_folder) {
   if (!fs::is_directory(root)) ThrowFileError(root, "dataset folder not found");

@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "core/rgbd_frames.h"
 #include "core/trajectory.h"
 #include "core/tum_index.h"
@@ -26,9 +27,20 @@ namespace codedvo {
 
 enum class DatasetKind { kAuto, kSequence, kTum, kIclNuim, kCodedVo };
 
-// "auto" | "sequence" | "tum" | "icl-nuim" | "codedvo"; throws naming the value otherwise.
-DatasetKind ParseDatasetKind(const std::string& name);
-std::string DatasetKindName(DatasetKind kind);
+// The kinds' names (OpenEvalDataset's kind, EvalDataset.kind).
+inline constexpr EnumEntry<DatasetKind> kDatasetKindNames[] = {{DatasetKind::kAuto, "auto"},
+                                                               {DatasetKind::kSequence, "sequence"},
+                                                               {DatasetKind::kTum, "tum"},
+                                                               {DatasetKind::kIclNuim, "icl-nuim"},
+                                                               {DatasetKind::kCodedVo, "codedvo"}};
+
+// Name <-> value through kDatasetKindNames; throws "dataset kind 'x' is not one of auto, ...".
+inline DatasetKind ParseDatasetKind(const std::string& name) {
+  return ParseEnum(kDatasetKindNames, name, "dataset kind");
+}
+inline std::string DatasetKindName(DatasetKind kind) {
+  return EnumName(kDatasetKindNames, kind);
+}
 
 struct PinholeIntrinsics {
   double fx = 0, fy = 0, cx = 0, cy = 0;  // Pixels.

@@ -43,9 +43,11 @@ std::string Format(double v) {
 
 void DepthEvalOptions::Check() const {
   metrics.Check();
-  Ensure(std::isfinite(gt_depth_scale) && gt_depth_scale > 0, "--depth-scale must be positive");
-  Ensure(std::isfinite(pred_depth_scale) && pred_depth_scale > 0,
-         "--pred-depth-scale must be positive");
+  Ensure(std::isfinite(gt_depth_scale) && gt_depth_scale > 0,
+         "depth eval options: gt_depth_scale must be positive, got " + NumberText(gt_depth_scale));
+  Ensure(
+      std::isfinite(pred_depth_scale) && pred_depth_scale > 0,
+      "depth eval options: pred_depth_scale must be positive, got " + NumberText(pred_depth_scale));
 }
 
 std::vector<std::filesystem::path> ListDepthFiles(const std::filesystem::path& dir_or_file) {

@@ -8,8 +8,12 @@
 namespace codedvo {
 
 void DepthMetricOptions::Check() const {
-  Ensure(std::isfinite(max_depth_m) && max_depth_m > 0, "--max-depth must be positive (metres)");
-  Ensure(std::isfinite(near_limit_m) && near_limit_m > 0, "near limit must be positive (metres)");
+  Ensure(std::isfinite(max_depth_m) && max_depth_m > 0,
+         "depth metrics options: max_depth_m must be positive (metres), got " +
+             NumberText(max_depth_m));
+  Ensure(std::isfinite(near_limit_m) && near_limit_m > 0,
+         "depth metrics options: near_limit_m must be positive (metres), got " +
+             NumberText(near_limit_m));
 }
 
 void DepthSums::Add(const DepthSums& o) {

@@ -126,8 +126,11 @@ void Pad(double* lo, double* hi, double fraction) {
 }  // namespace
 
 void TrajectoryPlotOptions::Check() const {
-  Ensure(width_px >= 400 && width_px <= 8000, "--width must be in 400..8000 pixels");
-  Ensure(height_px >= 300 && height_px <= 8000, "--height must be in 300..8000 pixels");
+  Ensure(width_px >= 400 && width_px <= 8000,
+         "trajectory plot options: width_px must be in 400..8000, got " + std::to_string(width_px));
+  Ensure(
+      height_px >= 300 && height_px <= 8000,
+      "trajectory plot options: height_px must be in 300..8000, got " + std::to_string(height_px));
 }
 
 void WriteTrajectoryPlot(const std::filesystem::path& png, const Eigen::Matrix3Xd& gt_positions_m,
@@ -214,10 +217,13 @@ void WriteTrajectoryPlot(const std::filesystem::path& png, const Eigen::Matrix3X
 }
 
 void DepthGridOptions::Check() const {
-  Ensure(tile_width_px >= 32 && tile_width_px <= 2048, "--tile-width must be in 32..2048 pixels");
+  Ensure(tile_width_px >= 32 && tile_width_px <= 2048,
+         "depth grid options: tile_width_px must be in 32..2048, got " +
+             std::to_string(tile_width_px));
   Ensure(std::isfinite(min_depth_m) && std::isfinite(max_depth_m) && max_depth_m > min_depth_m &&
              min_depth_m >= 0,
-         "depth colour range: need 0 <= --min-depth < --max-depth");
+         "depth grid options: need 0 <= min_depth_m < max_depth_m, got " + NumberText(min_depth_m) +
+             " and " + NumberText(max_depth_m));
 }
 
 namespace {

@@ -134,15 +134,10 @@ ResultRecord ReadResultRecord(const std::filesystem::path& path) {
   return {path, json["info"], json["stats"]};
 }
 
-TableFormat ParseTableFormat(const std::string& name) {
-  if (name == "md") return TableFormat::kMarkdown;
-  if (name == "tex") return TableFormat::kLatex;
-  if (name == "csv") return TableFormat::kCsv;
-  throw Error("--format: expected md, tex or csv, got '" + name + "'");
-}
-
 void TableOptions::Check() const {
-  Ensure(significant_digits >= 1 && significant_digits <= 17, "--digits must be in 1..17");
+  Ensure(significant_digits >= 1 && significant_digits <= 17,
+         "table options: significant_digits must be in 1..17, got " +
+             std::to_string(significant_digits));
 }
 
 std::string RecordLabel(const ResultRecord& record) {

@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/enum_names.h"
+
 namespace codedvo {
 
 struct ResultRecord {
@@ -22,8 +24,17 @@ ResultRecord ReadResultRecord(const std::filesystem::path& path);
 
 enum class TableFormat { kMarkdown, kLatex, kCsv };
 
-// "md" | "tex" | "csv"; throws naming --format otherwise.
-TableFormat ParseTableFormat(const std::string& name);
+// The formats' names (TableOptions.format; flags and run records).
+inline constexpr EnumEntry<TableFormat> kTableFormatNames[] = {
+    {TableFormat::kMarkdown, "md"}, {TableFormat::kLatex, "tex"}, {TableFormat::kCsv, "csv"}};
+
+// Name <-> value through kTableFormatNames; throws "format 'x' is not one of md, tex, csv".
+inline TableFormat ParseTableFormat(const std::string& name) {
+  return ParseEnum(kTableFormatNames, name, "format");
+}
+inline std::string TableFormatName(TableFormat format) {
+  return EnumName(kTableFormatNames, format);
+}
 
 struct TableOptions {
   TableFormat format = TableFormat::kMarkdown;

@@ -118,11 +118,14 @@ AteResult ComputeAte(const Trajectory& ref, const Trajectory& est, const AteOpti
 
 void RpeOptions::Check() const {
   association.Check();
-  Ensure(std::isfinite(delta) && delta > 0, "--delta must be positive");
+  Ensure(std::isfinite(delta) && delta > 0,
+         "rpe options: delta must be positive, got " + NumberText(delta));
   if (delta_unit == RpeDeltaUnit::kFrames) {
-    Ensure(delta == std::floor(delta), "--delta must be a whole number of frames");
+    Ensure(delta == std::floor(delta),
+           "rpe options: delta must be a whole number of frames, got " + NumberText(delta));
   }
-  Ensure(rel_tolerance >= 0 && rel_tolerance < 1, "RPE relative tolerance must be in [0, 1)");
+  Ensure(rel_tolerance >= 0 && rel_tolerance < 1,
+         "rpe options: rel_tolerance must be in [0, 1), got " + NumberText(rel_tolerance));
 }
 
 namespace {
@@ -196,7 +199,7 @@ RpeResult ComputeRpe(const Trajectory& ref, const Trajectory& est, const RpeOpti
           ? FramePairs(n, static_cast<int>(options.delta), options.all_pairs)
           : SecondPairs(t, options.delta, options.delta * options.rel_tolerance, options.all_pairs);
   if (result.pose_pairs.empty()) {
-    throw Error("rpe: --delta " + std::to_string(options.delta) +
+    throw Error("rpe: delta " + NumberText(options.delta) +
                 (options.delta_unit == RpeDeltaUnit::kFrames ? " frames" : " s") +
                 " yields no pose pairs among " + std::to_string(n) +
                 " associated poses; try a smaller delta");

@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "core/enum_names.h"
 #include "core/trajectory.h"
 #include "evaluator/alignment.h"
 #include "evaluator/association.h"
@@ -55,6 +56,15 @@ AteResult ComputeAte(const Trajectory& ref, const Trajectory& est, const AteOpti
 
 // How RPE pose pairs are chosen (on the associated reference poses, as evo).
 enum class RpeDeltaUnit { kFrames, kSeconds };
+
+// The units' names (RpeOptions.delta_unit; flags and run records): f frames, s seconds.
+inline constexpr EnumEntry<RpeDeltaUnit> kRpeDeltaUnitNames[] = {{RpeDeltaUnit::kFrames, "f"},
+                                                                 {RpeDeltaUnit::kSeconds, "s"}};
+
+// Name <-> value through kRpeDeltaUnitNames; throws "delta_unit 'x' is not one of f, s".
+inline RpeDeltaUnit ParseRpeDeltaUnit(const std::string& name) {
+  return ParseEnum(kRpeDeltaUnitNames, name, "delta_unit");
+}
 
 struct RpeOptions {
   AlignmentMode align = AlignmentMode::kNone;  // evo_rpe default: none (only sim3 changes RPE).

@@ -60,16 +60,6 @@ Image ReadLinearRadiance(const std::filesystem::path& path, int guard_px, const 
 
 }  // namespace
 
-Colorspace ParseColorspace(const std::string& name) {
-  if (name == "srgb") return Colorspace::kSrgb;
-  if (name == "srgb-as-linear") return Colorspace::kSrgbAsLinear;
-  throw Error("colorspace '" + name + "' is not one of srgb, srgb-as-linear");
-}
-
-std::string ColorspaceName(Colorspace colorspace) {
-  return colorspace == Colorspace::kSrgbAsLinear ? "srgb-as-linear" : "srgb";
-}
-
 void CodeFrameOptions::Check() const {
   simulation.Check();
   noise.Check();
@@ -218,17 +208,6 @@ FrameInput ChooseFrameInput(const CodeFrameFiles& files, const CodeFrameOptions&
   if (layered && !files.layers.empty()) return FrameInput::kLayers;
   if (!layered && !files.linear.empty()) return FrameInput::kLinear;
   return FrameInput::kRgb;
-}
-
-std::string FrameInputName(FrameInput input) {
-  switch (input) {
-    case FrameInput::kLayers:
-      return "layers";
-    case FrameInput::kLinear:
-      return "linear";
-    default:
-      return "rgb";
-  }
 }
 
 LayerScene ReadFrameScene(const CodeFrameFiles& files, const CodeFrameOptions& options,

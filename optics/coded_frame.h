@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/enum_names.h"
 #include "core/image.h"
 #include "optics/coded_image.h"
 #include "optics/layer_scene.h"
@@ -24,9 +25,18 @@ namespace codedvo::optics {
 
 enum class Colorspace { kSrgb, kSrgbAsLinear };
 
-// "srgb" / "srgb-as-linear"; throws naming the value otherwise.
-Colorspace ParseColorspace(const std::string& name);
-std::string ColorspaceName(Colorspace colorspace);
+// The colour spaces' names (CodeFrameOptions.colorspace; flags and JSON).
+inline constexpr EnumEntry<Colorspace> kColorspaceNames[] = {
+    {Colorspace::kSrgb, "srgb"}, {Colorspace::kSrgbAsLinear, "srgb-as-linear"}};
+
+// Name <-> value through kColorspaceNames; throws "colorspace 'x' is not one of srgb,
+// srgb-as-linear".
+inline Colorspace ParseColorspace(const std::string& name) {
+  return ParseEnum(kColorspaceNames, name, "colorspace");
+}
+inline std::string ColorspaceName(Colorspace colorspace) {
+  return EnumName(kColorspaceNames, colorspace);
+}
 
 struct CodeFrameOptions {
   // Model, border, FFT size.
@@ -77,8 +87,14 @@ enum class FrameInput {
 // if files.linear is set and the model is linear, else kRgb.
 FrameInput ChooseFrameInput(const CodeFrameFiles& files, const CodeFrameOptions& options);
 
-// "rgb", "layers", "linear": the folder the input comes from, for run records.
-std::string FrameInputName(FrameInput input);
+// The inputs' names: the folder each comes from, for run records.
+inline constexpr EnumEntry<FrameInput> kFrameInputNames[] = {
+    {FrameInput::kRgb, "rgb"}, {FrameInput::kLayers, "layers"}, {FrameInput::kLinear, "linear"}};
+
+// "rgb", "layers" or "linear" (kFrameInputNames).
+inline std::string FrameInputName(FrameInput input) {
+  return EnumName(kFrameInputNames, input);
+}
 
 // Reads an RGB image as linear values (see the header comment). Throws naming the file if it is
 // missing, corrupt, not 3/4 channels or holds non-finite values. *was_integer reports whether

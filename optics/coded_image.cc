@@ -29,26 +29,6 @@ void Accumulate(const fftwf_complex* a, fftwf_complex* sum, int count) {
 
 }  // namespace
 
-CodingModel ParseCodingModel(const std::string& name) {
-  if (name == "linear") return CodingModel::kLinear;
-  if (name == "layered") return CodingModel::kLayered;
-  throw Error("model '" + name + "' is not one of linear, layered");
-}
-
-std::string CodingModelName(CodingModel model) {
-  return model == CodingModel::kLayered ? "layered" : "linear";
-}
-
-BorderMode ParseBorderMode(const std::string& name) {
-  if (name == "zero") return BorderMode::kZero;
-  if (name == "reflect") return BorderMode::kReflect;
-  throw Error("border '" + name + "' is not one of zero, reflect");
-}
-
-std::string BorderModeName(BorderMode border) {
-  return border == BorderMode::kReflect ? "reflect" : "zero";
-}
-
 void CodedImageOptions::Check() const {
   Ensure(fft_size >= 0,
          "fft_size must be 0 (automatic) or positive, got " + std::to_string(fft_size));

@@ -22,6 +22,7 @@
 #include <memory>
 #include <string>
 
+#include "core/enum_names.h"
 #include "core/image.h"
 #include "optics/layer_scene.h"
 #include "optics/psf_bank.h"
@@ -30,6 +31,12 @@ namespace codedvo::optics {
 
 enum class CodingModel { kLinear, kLayered };
 enum class BorderMode { kZero, kReflect };
+
+// The names of the models and borders (CodedImageOptions.model, .border; flags and JSON).
+inline constexpr EnumEntry<CodingModel> kCodingModelNames[] = {{CodingModel::kLinear, "linear"},
+                                                               {CodingModel::kLayered, "layered"}};
+inline constexpr EnumEntry<BorderMode> kBorderModeNames[] = {{BorderMode::kZero, "zero"},
+                                                             {BorderMode::kReflect, "reflect"}};
 
 // The image coordinate that supplies coordinate x of a padded row of length size: x itself
 // inside, -1 (a zero) outside under kZero, the mirror image without repeating the edge
@@ -44,12 +51,20 @@ inline int BorderSource(int x, int size, BorderMode border) {
   return x < size ? x : period - x;
 }
 
-// "linear" / "layered"; throws naming the value otherwise.
-CodingModel ParseCodingModel(const std::string& name);
-std::string CodingModelName(CodingModel model);
-// "zero" / "reflect"; throws naming the value otherwise.
-BorderMode ParseBorderMode(const std::string& name);
-std::string BorderModeName(BorderMode border);
+// Name <-> value through kCodingModelNames; throws "model 'x' is not one of linear, layered".
+inline CodingModel ParseCodingModel(const std::string& name) {
+  return ParseEnum(kCodingModelNames, name, "model");
+}
+inline std::string CodingModelName(CodingModel model) {
+  return EnumName(kCodingModelNames, model);
+}
+// Name <-> value through kBorderModeNames; throws "border 'x' is not one of zero, reflect".
+inline BorderMode ParseBorderMode(const std::string& name) {
+  return ParseEnum(kBorderModeNames, name, "border");
+}
+inline std::string BorderModeName(BorderMode border) {
+  return EnumName(kBorderModeNames, border);
+}
 
 // Relative threshold on E_k (see the header comment).
 inline constexpr double kEnergyFloor = 1e-5;

@@ -7,24 +7,6 @@
 
 namespace codedvo::optics {
 
-InvalidDepthPolicy ParseInvalidDepthPolicy(const std::string& name) {
-  if (name == "error") return InvalidDepthPolicy::kError;
-  if (name == "far") return InvalidDepthPolicy::kFar;
-  if (name == "near") return InvalidDepthPolicy::kNear;
-  throw Error("invalid-depth policy '" + name + "' is not one of error, far, near");
-}
-
-std::string InvalidDepthPolicyName(InvalidDepthPolicy policy) {
-  switch (policy) {
-    case InvalidDepthPolicy::kFar:
-      return "far";
-    case InvalidDepthPolicy::kNear:
-      return "near";
-    default:
-      return "error";
-  }
-}
-
 std::vector<uint16_t> AssignLayers(const Image& depth_m, const std::vector<double>& depths_m,
                                    InvalidDepthPolicy policy, const std::string& context) {
   Ensure(depth_m.channels == 1, context + ": depth must have one channel");
@@ -43,8 +25,8 @@ std::vector<uint16_t> AssignLayers(const Image& depth_m, const std::vector<doubl
   }
   if (invalid > 0 && policy == InvalidDepthPolicy::kError) {
     throw Error(context + ": " + std::to_string(invalid) + " of " + std::to_string(labels.size()) +
-                " depth values are invalid (0, negative, NaN or inf); use --invalid-depth "
-                "far|near to map them");
+                " depth values are invalid (0, negative, NaN or inf); set invalid_depth to "
+                "far or near to map them");
   }
   return labels;
 }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/depth_layers.h"  // NearestLayerInInverseDepth: the one layer rule.
+#include "core/enum_names.h"
 #include "core/image.h"
 
 namespace codedvo::optics {
@@ -24,9 +25,20 @@ enum class InvalidDepthPolicy {
   kNear,   // Assign to the nearest layer.
 };
 
-// "error", "far", "near"; throws naming the value otherwise.
-InvalidDepthPolicy ParseInvalidDepthPolicy(const std::string& name);
-std::string InvalidDepthPolicyName(InvalidDepthPolicy policy);
+// The policies' names (CodeFrameOptions.invalid_depth; flags and JSON).
+inline constexpr EnumEntry<InvalidDepthPolicy> kInvalidDepthPolicyNames[] = {
+    {InvalidDepthPolicy::kError, "error"},
+    {InvalidDepthPolicy::kFar, "far"},
+    {InvalidDepthPolicy::kNear, "near"}};
+
+// Name <-> value through kInvalidDepthPolicyNames; throws "invalid_depth 'x' is not one of
+// error, far, near".
+inline InvalidDepthPolicy ParseInvalidDepthPolicy(const std::string& name) {
+  return ParseEnum(kInvalidDepthPolicyNames, name, "invalid_depth");
+}
+inline std::string InvalidDepthPolicyName(InvalidDepthPolicy policy) {
+  return EnumName(kInvalidDepthPolicyNames, policy);
+}
 
 // Layer index per pixel of a one-channel depth map (metres). Invalid values follow policy;
 // with kError the message is "<context>: N invalid depth values (0, negative, NaN or inf) ...".

@@ -60,24 +60,6 @@ class Stream {
 
 }  // namespace
 
-NoiseModel ParseNoiseModel(const std::string& name) {
-  if (name == "none") return NoiseModel::kNone;
-  if (name == "gaussian") return NoiseModel::kGaussian;
-  if (name == "poisson-gaussian") return NoiseModel::kPoissonGaussian;
-  throw Error("noise model '" + name + "' is not one of none, gaussian, poisson-gaussian");
-}
-
-std::string NoiseModelName(NoiseModel model) {
-  switch (model) {
-    case NoiseModel::kGaussian:
-      return "gaussian";
-    case NoiseModel::kPoissonGaussian:
-      return "poisson-gaussian";
-    default:
-      return "none";
-  }
-}
-
 void SensorNoiseOptions::Check() const {
   Ensure(std::isfinite(gaussian_sigma) && gaussian_sigma >= 0,
          "noise sigma must be finite and >= 0");

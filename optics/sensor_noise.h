@@ -11,15 +11,27 @@
 #include <cstdint>
 #include <string>
 
+#include "core/enum_names.h"
 #include "core/image.h"
 
 namespace codedvo::optics {
 
 enum class NoiseModel { kNone, kGaussian, kPoissonGaussian };
 
-// "none", "gaussian", "poisson-gaussian"; throws naming the value otherwise.
-NoiseModel ParseNoiseModel(const std::string& name);
-std::string NoiseModelName(NoiseModel model);
+// The models' names (SensorNoiseOptions.model; flags and JSON noise.model).
+inline constexpr EnumEntry<NoiseModel> kNoiseModelNames[] = {
+    {NoiseModel::kNone, "none"},
+    {NoiseModel::kGaussian, "gaussian"},
+    {NoiseModel::kPoissonGaussian, "poisson-gaussian"}};
+
+// Name <-> value through kNoiseModelNames; throws "noise.model 'x' is not one of none, gaussian,
+// poisson-gaussian".
+inline NoiseModel ParseNoiseModel(const std::string& name) {
+  return ParseEnum(kNoiseModelNames, name, "noise.model");
+}
+inline std::string NoiseModelName(NoiseModel model) {
+  return EnumName(kNoiseModelNames, model);
+}
 
 struct SensorNoiseOptions {
   // Which noise to add (off by default).

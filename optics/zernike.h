@@ -19,9 +19,17 @@
 #include <filesystem>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "optics/phase_mask.h"
 
 namespace codedvo::optics {
+
+// Which of the two bases above a coefficient file refers to.
+enum class ZernikeBasisKind { kNoll, kPhaseCam3D };
+
+// The bases' names (flags and run records).
+inline constexpr EnumEntry<ZernikeBasisKind> kZernikeBasisNames[] = {
+    {ZernikeBasisKind::kNoll, "noll"}, {ZernikeBasisKind::kPhaseCam3D, "phasecam3d"}};
 
 // Radial order n, azimuthal frequency m >= 0 and parity of Noll index j >= 1.
 struct NollMode {

@@ -658,13 +658,9 @@ class Builder {
       m.double_sided = g.doubleSided;
       if (pbr.baseColorFactor.size() == 4) m.alpha = static_cast<float>(pbr.baseColorFactor[3]);
       m.alpha_cutoff = static_cast<float>(g.alphaCutoff);
-      if (g.alphaMode == "MASK") {
-        m.alpha_mode = AlphaMode::kMask;
-      } else if (g.alphaMode == "BLEND") {
-        m.alpha_mode = AlphaMode::kBlend;
-      } else if (!g.alphaMode.empty() && g.alphaMode != "OPAQUE") {
-        ThrowFileError(path_, "material '" + g.name + "': unknown alphaMode '" + g.alphaMode + "'");
-      }
+      if (!g.alphaMode.empty())
+        m.alpha_mode =
+            ParseNamed(kAlphaModeNames, g.alphaMode, "material '" + g.name + "'", "alphaMode");
     } else {
       m.name = "default";
     }
@@ -681,14 +677,7 @@ class Builder {
     const tinygltf::Light& g = model_.lights[index];
     Light l;
     l.name = g.name;
-    if (g.type == "directional")
-      l.type = Light::Type::kDirectional;
-    else if (g.type == "spot")
-      l.type = Light::Type::kSpot;
-    else if (g.type == "point")
-      l.type = Light::Type::kPoint;
-    else
-      ThrowFileError(path_, "light '" + g.name + "' has unknown type '" + g.type + "'");
+    l.type = ParseNamed(kLightTypeNames, g.type, "light '" + g.name + "'", "type");
     Vec3f color = {1.0f, 1.0f, 1.0f};
     if (g.color.size() == 3)
       color = {static_cast<float>(g.color[0]), static_cast<float>(g.color[1]),
@@ -699,6 +688,18 @@ class Builder {
     l.inner_cone_rad = static_cast<float>(g.spot.innerConeAngle);
     l.outer_cone_rad = static_cast<float>(g.spot.outerConeAngle);
     scene_->lights.push_back(l);
+  }
+
+  // The value table names text; throws naming the file and what ("material 'm': alphaMode 'X'
+  // is not one of OPAQUE, MASK, BLEND").
+  template <typename Enum, size_t N>
+  Enum ParseNamed(const EnumEntry<Enum> (&table)[N], const std::string& text,
+                  const std::string& owner, const std::string& what) const {
+    try {
+      return ParseEnum(table, text, what);
+    } catch (const Error& e) {
+      ThrowFileError(path_, owner + ": " + e.what());
+    }
   }
 
   void WarnOnce(const std::string& message) {
@@ -717,7 +718,8 @@ class Builder {
 }  // namespace
 
 void GltfLoadOptions::Check() const {
-  Ensure(std::isfinite(scale) && scale > 0.0, "--scale must be positive and finite");
+  Ensure(std::isfinite(scale) && scale > 0.0,
+         "glTF load options: scale must be positive and finite, got " + NumberText(scale));
 }
 
 Scene LoadGltfScene(const fs::path& path, const GltfLoadOptions& options) {

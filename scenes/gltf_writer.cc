@@ -195,9 +195,7 @@ void WriteGlb(const Scene& scene, const fs::path& path) {
                 {"color",
                  {l.intensity.x / intensity, l.intensity.y / intensity, l.intensity.z / intensity}},
                 {"intensity", intensity}};
-      g["type"] = l.type == Light::Type::kPoint  ? "point"
-                  : l.type == Light::Type::kSpot ? "spot"
-                                                 : "directional";
+      g["type"] = EnumName(kLightTypeNames, l.type);
       if (l.type == Light::Type::kSpot)
         g["spot"] = {{"innerConeAngle", l.inner_cone_rad}, {"outerConeAngle", l.outer_cone_rad}};
       lights.push_back(g);

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "scenes/vec.h"
 
 namespace codedvo::scenes {
@@ -99,6 +100,10 @@ enum class AlphaMode {
   kBlend,   // Present with probability alpha (stochastic transparency: unbiased on average).
 };
 
+// glTF's names of the alpha modes (material.alphaMode).
+inline constexpr EnumEntry<AlphaMode> kAlphaModeNames[] = {
+    {AlphaMode::kOpaque, "OPAQUE"}, {AlphaMode::kMask, "MASK"}, {AlphaMode::kBlend, "BLEND"}};
+
 struct Material {
   std::string name;
   Vec3f base_color = {1.0f, 1.0f, 1.0f};      // Linear base colour factor.
@@ -141,6 +146,12 @@ struct Light {
   float inner_cone_rad = 0.0f;            // Spot: full intensity inside this angle.
   float outer_cone_rad = 0.7853982f;      // Spot: zero intensity outside this angle.
 };
+
+// KHR_lights_punctual's names of the light types (light.type), read and written.
+inline constexpr EnumEntry<Light::Type> kLightTypeNames[] = {
+    {Light::Type::kPoint, "point"},
+    {Light::Type::kSpot, "spot"},
+    {Light::Type::kDirectional, "directional"}};
 
 struct Scene {
   std::string name;              // Source (file or builtin name).

@@ -1,7 +1,8 @@
 # Tests: one GoogleTest binary per module, registered with CTest.
 codedvo_test(test_core SOURCES core/npy_test.cc core/image_io_test.cc core/json_fields_test.cc
   core/parallel_test.cc core/synthetic_rgbd_test.cc core/tum_index_test.cc
-  core/depth_layers_test.cc core/sequence_folder_test.cc DEPS codedvo_core)
+  core/depth_layers_test.cc core/sequence_folder_test.cc core/enum_names_test.cc
+  DEPS codedvo_core)
 # PSF banks (optics: masks, Fourier optics, bank files, goldens) and the `codedvo psf` CLI.
 codedvo_test(test_psf SOURCES optics/psf_reference_test.cc optics/phase_mask_test.cc
   optics/zernike_test.cc optics/psf_physics_test.cc optics/psf_bank_io_test.cc
@@ -20,7 +21,7 @@ add_dependencies(test_psf_cli codedvo)
 # readers (ICL-NUIM), result tables.
 codedvo_test(test_evaluator SOURCES evaluator/trajectory_io_test.cc evaluator/alignment_test.cc
   evaluator/association_test.cc evaluator/depth_metrics_test.cc evaluator/icl_nuim_test.cc
-  evaluator/result_table_test.cc DEPS codedvo_evaluator)
+  evaluator/result_table_test.cc evaluator/options_test.cc DEPS codedvo_evaluator)
 # `codedvo eval`, `table` and `plot` end to end (runs the CLI).
 codedvo_test(test_evaluator_cli SOURCES evaluator/cli_test.cc DEPS codedvo_evaluator)
 add_dependencies(test_evaluator_cli codedvo)

@@ -92,7 +92,7 @@ TEST(Association, ZeroMatchesIsAnErrorThatSaysWhy) {
     FAIL() << "expected an error";
   } catch (const Error& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("no timestamps of est.txt match gt.txt within --max-diff 0.02 s"),
+    EXPECT_NE(what.find("no timestamps of est.txt match gt.txt within max_diff_s 0.02 s"),
               std::string::npos)
         << what;
     EXPECT_NE(what.find("do not overlap"), std::string::npos) << what;

@@ -135,7 +135,6 @@ TEST(EvalCli, BadInputsFailCleanly) {
       {"non-increasing", "eval rpe --gt {d}/order.txt" + est, "order.txt:3: timestamp 2 is not"},
       {"missing file", "eval ate --gt {d}/nope.txt" + est, "nope.txt: trajectory file not found"},
       {"zero matches", "eval ate --gt {d}/far.txt" + est, "no timestamps of {d}/est.txt match"},
-      {"bad align", "eval ate --gt {d}/gt.txt --align affine" + est, "--align: expected se3"},
       {"depth size", "eval depth --gt {d}/gt --pred {d}/small --record {d}/out/r.json",
        "size mismatch, ground truth is 4x3 but prediction is 2x3"},
       {"depth partner",
@@ -156,6 +155,70 @@ TEST(EvalCli, BadInputsFailCleanly) {
         << run.output;
     EXPECT_EQ(std::count(run.output.begin(), run.output.end(), '\n'), 1) << run.output;
     EXPECT_EQ(testing::CountEntries(dir / "out"), 0) << "output written for " << c.name;
+  }
+}
+
+// A bad value typed on the command line gets an error naming the flag; the library's part of
+// the message names the option field (apps/flag_names.h adds the flag).
+TEST(EvalCli, BadFlagValuesNameTheFlagAndTheField) {
+  testing::TempDir dir;
+  WriteTrajectories(dir);
+  WriteDepth(dir / "gt/000000.png", Image(4, 3, 1, 2.0f), 5000.0);
+  WriteTextFileAtomically(dir / "r.json", R"({"info": {}, "stats": {"x": 1}})");
+  const std::string traj = " --gt {d}/gt.txt --est {d}/est.txt";
+  const std::string depth = "eval depth --gt {d}/gt --pred {d}/gt";
+  const std::vector<BadCase> cases = {
+      {"max diff", "eval ate" + traj + " --max-diff -1",
+       "codedvo: error: --max-diff: association options: max_diff_s must be a finite number of "
+       "seconds >= 0, got -1"},
+      {"no match", "eval ate" + traj + " --max-diff 0",
+       "codedvo: error: --max-diff, --offset: no timestamps of {d}/est.txt match {d}/gt.txt "
+       "within max_diff_s 0 s (offset_s 0 s)"},
+      {"rpe delta", "eval rpe" + traj + " --delta 0",
+       "codedvo: error: --delta: rpe options: delta must be positive, got 0"},
+      {"rpe pairs", "eval rpe" + traj + " --delta 500",
+       "codedvo: error: --delta: rpe: delta 500 frames yields no pose pairs"},
+      {"max depth", depth + " --max-depth -2",
+       "codedvo: error: --max-depth: depth metrics options: max_depth_m must be positive "
+       "(metres), got -2"},
+      {"depth scale", depth + " --depth-scale 0",
+       "codedvo: error: --depth-scale: depth eval options: gt_depth_scale must be positive, got "
+       "0"},
+      {"pred depth scale", depth + " --pred-depth-scale -1",
+       "codedvo: error: --pred-depth-scale: depth eval options: pred_depth_scale must be "
+       "positive, got -1"},
+      {"digits", "table {d}/r.json --digits 30",
+       "codedvo: error: --digits: table options: significant_digits must be in 1..17, got 30"},
+      {"plot width", "plot trajectory" + traj + " --width 10 --out {d}/out/p.png",
+       "codedvo: error: --width: trajectory plot options: width_px must be in 400..8000, got 10"},
+      {"plot offset", "plot trajectory" + traj + " --offset inf --out {d}/out/p.png",
+       "codedvo: error: --offset: association options: offset_s must be a finite number of "
+       "seconds, got inf"},
+      {"plot depth range", "plot depth --gt {d}/gt --min-depth 3 --max-depth 2 --out {d}/out/d.png",
+       "codedvo: error: --min-depth, --max-depth: depth grid options: need 0 <= min_depth_m < "
+       "max_depth_m, got 3 and 2"},
+  };
+  for (const BadCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    const CliResult run = RunCli(Expand(c.args, dir.path().string()));
+    EXPECT_NE(run.status, 0);
+    EXPECT_EQ(run.output.rfind(Expand(c.expected, dir.path().string()), 0), 0u) << run.output;
+    EXPECT_EQ(std::count(run.output.begin(), run.output.end(), '\n'), 1) << run.output;
+    EXPECT_EQ(testing::CountEntries(dir / "out"), 0) << "output written for " << c.name;
+  }
+  // Enum flags allow exactly the names of the enum's table (CLI11 rejects the rest).
+  const std::vector<BadCase> names = {
+      {"align", "eval ate" + traj + " --align affine", "--align: affine not in {none,se3,sim3}"},
+      {"plot align", "plot trajectory" + traj + " --align x --out {d}/out/p.png",
+       "--align: x not in {none,se3,sim3}"},
+      {"delta unit", "eval rpe" + traj + " --delta-unit m", "--delta-unit: m not in {f,s}"},
+      {"format", "table {d}/r.json --format html", "--format: html not in {md,tex,csv}"},
+  };
+  for (const BadCase& c : names) {
+    SCOPED_TRACE(c.name);
+    const CliResult run = RunCli(Expand(c.args, dir.path().string()));
+    EXPECT_NE(run.status, 0);
+    EXPECT_NE(run.output.find(c.expected), std::string::npos) << run.output;
   }
 }
 

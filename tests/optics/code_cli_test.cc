@@ -312,8 +312,14 @@ TEST_F(CodeCli, BadInputNamesTheFileAndWritesNothing) {
                 {"missing.png", "not found"}, out);
   ExpectFailure("code" + rgb + " --depth " + (dir_ / "small.exr").string() + o,
                 {"small.exr", "depth is 23x20 but the RGB image"}, out);
+  // The CLI names the flag that sets the field the library's message names.
   ExpectFailure("code" + rgb + " --depth " + (dir_ / "bad.exr").string() + o,
-                {"bad.exr", "3 of 480 depth values are invalid"}, out);
+                {"codedvo: error: --invalid-depth: " + (dir_ / "bad.exr").string() +
+                     ": 3 of 480 depth values are invalid",
+                 "set invalid_depth to far or near"},
+                out);
+  ExpectFailure("code" + rgb + " --depth " + (dir_ / "depth.exr").string() + " --fft-size 65" + o,
+                {"codedvo: error: --fft-size: ", "fft_size must be even, got 65"}, out);
   ExpectFailure("code" + rgb + " --depth " + (dir_ / "zero.png").string() + o,
                 {"zero.png", "1 of 480 depth values are invalid"}, out);
   ExpectFailure("code" + rgb + " --depth " + (dir_ / "depth.exr").string() + " --code-config " +
@@ -335,8 +341,26 @@ TEST_F(CodeCli, BadInputNamesTheFileAndWritesNothing) {
   ExpectFailure("code --dataset " + data.string() + Bank(), {"no depth map for frame 3"},
                 data / "Codedphasecam-27Linear");
   WriteDepth(data / "depth" / "3.exr", bad, 1);
-  ExpectFailure("code --dataset " + data.string() + " --threads 1" + Bank(), {"3.exr", "invalid"},
+  ExpectFailure("code --dataset " + data.string() + " --threads 1" + Bank(),
+                {"--invalid-depth: ", "3.exr", "invalid"},
                 data / "Codedphasecam-27Linear" / "3.png");
+}
+
+// The enum flags allow exactly the names of the enums' tables (optics headers).
+TEST_F(CodeCli, EnumFlagsAllowTheTableNames) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"--model x", "--model: x not in {linear,layered}"},
+      {"--border x", "--border: x not in {zero,reflect}"},
+      {"--colorspace x", "--colorspace: x not in {srgb,srgb-as-linear}"},
+      {"--invalid-depth x", "--invalid-depth: x not in {error,far,near}"},
+      {"--noise x", "--noise: x not in {none,gaussian,poisson-gaussian}"},
+      {"--zernike-basis x", "--zernike-basis: x not in {noll,phasecam3d}"},
+  };
+  for (const auto& [flag, expected] : cases) {
+    const CliResult r = RunCli(std::string("code --rgb a.png --depth d.exr --out o.png ") + flag);
+    EXPECT_NE(r.status, 0) << flag;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
+  }
 }
 
 // Pixels whose three channels are all at or above 250/255 (a saturated sensor).

@@ -178,9 +178,10 @@ TEST(LayerAssignment, InvalidDepthIsAnErrorWithItsCountOrIsMapped) {
     AssignLayers(depth, depths, InvalidDepthPolicy::kError, "d.exr");
     FAIL() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("d.exr: 4 of 6 depth values are invalid"),
-              std::string::npos)
-        << e.what();
+    // The library names the field (invalid_depth), never the CLI flag.
+    EXPECT_EQ(std::string(e.what()),
+              "d.exr: 4 of 6 depth values are invalid (0, negative, NaN or inf); set "
+              "invalid_depth to far or near to map them");
   }
   const auto far = AssignLayers(depth, depths, InvalidDepthPolicy::kFar, "d.exr");
   const auto near = AssignLayers(depth, depths, InvalidDepthPolicy::kNear, "d.exr");

@@ -220,6 +220,26 @@ TEST(RenderCli, BadTrajectoryAndBadSceneGiveClearErrorsAndNoOutput) {
                    dir / "log3"),
             0);
   EXPECT_NE(ReadTextFile(dir / "log3").find("builtin:handheld"), std::string::npos);
+  // A bad value of a flag the library checks names the flag, then the field.
+  const std::string tiny = std::string(CODEDVO_TEST_DIR) + "/data/scenes/tiny.gltf";
+  EXPECT_NE(RunCli("render --scene " + tiny + " --scale -1 --trajectory builtin:handheld" + common +
+                       " --out " + (dir / "seq5").string(),
+                   dir / "log6"),
+            0);
+  EXPECT_NE(ReadTextFile(dir / "log6")
+                .find("--scale: glTF load options: scale must be positive and finite, got -1"),
+            std::string::npos)
+      << ReadTextFile(dir / "log6");
+  EXPECT_NE(
+      RunCli("render --scene builtin:corridor --trajectory builtin:handheld --frames 1 --spp 0 "
+             "--width 8 --height 6 --quiet --out " +
+                 (dir / "seq6").string(),
+             dir / "log7"),
+      0);
+  EXPECT_NE(ReadTextFile(dir / "log7").find("--spp: render: spp must be in [1, 1048576]"),
+            std::string::npos)
+      << ReadTextFile(dir / "log7");
+  EXPECT_FALSE(fs::exists(dir / "seq5" / "rgb"));
   // --shard is parsed by the CLI: i/N with 0 <= i < N.
   for (const char* shard : {"8/8", "1-2", "1/2x"}) {
     EXPECT_NE(RunCli("render --scene builtin:corridor --trajectory builtin:handheld" + common +

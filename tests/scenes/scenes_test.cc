@@ -107,7 +107,9 @@ TEST(GltfLoader, ScaleConvertsUnits) {
   EXPECT_NEAR(s.positions[2].y, 0.003f, 1e-9);
   EXPECT_NEAR(s.lights[0].position.y, 0.002f, 1e-9);
   options.scale = -1;
-  EXPECT_NE(ErrorOf([&] { LoadGltfScene(kFixture, options); }).find("--scale"), std::string::npos);
+  // The library names the field, never the CLI flag.
+  EXPECT_EQ(ErrorOf([&] { LoadGltfScene(kFixture, options); }),
+            "glTF load options: scale must be positive and finite, got -1");
 }
 
 TEST(GltfLoader, SharedCornellBoxLoads) {
@@ -281,7 +283,9 @@ TEST(GltfLoader, AlphaModesAndTransmissionAreRead) {
   EXPECT_FALSE(s.materials[2].IsCutout());
   doc["materials"][2]["alphaMode"] = "DITHER";
   WriteBytes(dir / "bad.gltf", doc.dump());
-  EXPECT_NE(ErrorOf([&] { LoadGltfScene(dir / "bad.gltf"); }).find("unknown alphaMode 'DITHER'"),
+  EXPECT_NE(ErrorOf([&] {
+              LoadGltfScene(dir / "bad.gltf");
+            }).find("material 'wall': alphaMode 'DITHER' is not one of OPAQUE, MASK, BLEND"),
             std::string::npos);
 }
 
