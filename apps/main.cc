@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
+#include "core/run_record.h"
 
 int main(int argc, char** argv) {
   codedvo::apps::CommandContext context;
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
 
   CLI::App app{"codedvo: coded visual odometry toolkit (CodedVO, RA-L 2024)", "codedvo"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "codedvo 0.1.0");
+  app.set_version_flag("--version", std::string("codedvo ") + codedvo::CodedvoVersion());
   codedvo::apps::AddPsfCommand(app, context);
   codedvo::apps::AddCodeCommand(app, context);
   codedvo::apps::AddExampleCommand(app, context);

@@ -21,7 +21,8 @@ function(codedvo_test name)
   target_compile_definitions(${name} PRIVATE
     CODEDVO_SHARED_DIR="${CODEDVO_SHARED_DIR}"
     CODEDVO_TEST_DIR="${PROJECT_SOURCE_DIR}/tests"
-    CODEDVO_CLI="$<TARGET_FILE:codedvo>")
+    CODEDVO_CLI="$<TARGET_FILE:codedvo>"
+    CODEDVO_PROJECT_VERSION="${PROJECT_VERSION}")
   codedvo_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()

@@ -222,6 +222,14 @@ TEST(EvalCli, BadFlagValuesNameTheFlagAndTheField) {
   }
 }
 
+// --version prints the CMake project version (core/run_record.h's CodedvoVersion, the one in
+// every run record).
+TEST(Cli, VersionIsTheProjectVersion) {
+  const CliResult run = RunCli("--version");
+  EXPECT_EQ(run.status, 0);
+  EXPECT_EQ(run.output, "codedvo " CODEDVO_PROJECT_VERSION "\n");
+}
+
 int DistinctColours(const Image& image) {
   std::set<long> colours;
   for (size_t i = 0; i + 2 < image.pixels.size(); i += 3) {
