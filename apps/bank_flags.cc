@@ -49,7 +49,7 @@ void AddMaskFlags(CLI::App* command, BankFlags* flags) {
                    "noll: coefficient i multiplies the Noll polynomial Z_{i+1} (first = piston), "
                    "h = sum a Z on the unit disc; phasecam3d: PhaseCam3D's sampled basis "
                    "(--zernike-basis-file), h = max(0, u2 a + reference wavelength)")
-      ->check(CLI::IsMember({"noll", "phasecam3d"}))
+      ->check(CLI::IsMember(EnumNames(optics::kZernikeBasisNames)))
       ->capture_default_str();
   command
       ->add_option("--zernike-basis-file", flags->source.zernike_basis_file,
@@ -80,7 +80,8 @@ void ApplyParameterFlags(const BankFlags& f, optics::OpticsOptions* o) {
 // The bank source the flags name, checked; a conflict names the flags.
 optics::BankSource Source(const BankFlags& flags) {
   optics::BankSource source = flags.source;
-  source.zernike_basis = optics::ParseZernikeBasisKind(flags.zernike_basis);
+  source.zernike_basis =
+      ParseEnum(optics::kZernikeBasisNames, flags.zernike_basis, "zernike basis");
   try {
     source.Check(flags.allow_bank);
   } catch (const Error& e) {

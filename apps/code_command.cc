@@ -17,6 +17,7 @@
 
 #include "apps/bank_flags.h"
 #include "apps/commands.h"
+#include "apps/flag_names.h"
 #include "apps/option_flags.h"
 #include "core/error.h"
 #include "core/image_io.h"
@@ -201,7 +202,7 @@ void AddCodeCommand(CLI::App& app, const CommandContext& context) {
       ->add_option("--fft-planning", f->fft_planning,
                    "FFTW planning: estimate, measure (about 1 s more, faster frames), or auto "
                    "(measure for batches of more than 20 frames)")
-      ->check(CLI::IsMember({"auto", "estimate", "measure"}))
+      ->check(CLI::IsMember(EnumNames(optics::kFftPlanningNames)))
       ->capture_default_str();
   command
       ->add_option("--threads", f->threads,
@@ -210,13 +211,14 @@ void AddCodeCommand(CLI::App& app, const CommandContext& context) {
       ->capture_default_str();
   command->add_flag("--quiet", f->quiet, "no progress bar");
   auto bank_flags = AddBankFlags(command, /*allow_bank=*/true);
-  command->callback([bank_flags, f, &context] {
+  const FieldFlags fields = {{"invalid_depth", "--invalid-depth"}, {"fft_size", "--fft-size"}};
+  command->callback(NamingFlags(fields, [bank_flags, f, &context] {
     if (!f->dataset.empty()) {
       RunBatch(*bank_flags, *f, context);
     } else {
       RunSingle(*bank_flags, *f, context);
     }
-  });
+  }));
 }
 
 }  // namespace codedvo::apps

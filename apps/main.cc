@@ -1,5 +1,6 @@
-// codedvo: the one command-line entry point. Only this file catches exceptions: it prints one
-// line and exits non-zero.
+// codedvo: the one command-line entry point. Only this file catches exceptions (besides
+// apps/flag_names.h's NamingFlags, which rethrows naming the flag): it prints one line and exits
+// non-zero.
 #include <malloc.h>
 
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
+#include "core/run_record.h"
 
 int main(int argc, char** argv) {
   // Keep freed memory for reuse instead of unmapping it: batch stages allocate the same
@@ -23,7 +25,7 @@ int main(int argc, char** argv) {
 
   CLI::App app{"codedvo: coded visual odometry toolkit (CodedVO, RA-L 2024)", "codedvo"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "codedvo 0.1.0");
+  app.set_version_flag("--version", std::string("codedvo ") + codedvo::CodedvoVersion());
   codedvo::apps::AddPsfCommand(app, context);
   codedvo::apps::AddCodeCommand(app, context);
   codedvo::apps::AddExampleCommand(app, context);

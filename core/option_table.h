@@ -16,6 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/enum_names.h"
+
 namespace codedvo {
 
 // How a field appears at the CLI.
@@ -85,6 +87,19 @@ class OptionTable {
     };
     fields_.push_back(std::move(field));
     return *this;
+  }
+
+  // An enum field named by its table (core/enum_names.h); the key names it in parse errors.
+  template <typename E, size_t N, typename Access>
+  OptionTable& AddEnum(std::string key, Access access, const EnumEntry<E> (&names)[N],
+                       std::string help, FlagSpec flag = {}) {
+    const EnumEntry<E>(*table)[N] = &names;
+    const std::string what = key;
+    return AddChoice<E>(
+        std::move(key), access,
+        [table, what](const std::string& text) { return ParseEnum(*table, text, what); },
+        [table](E value) { return EnumName(*table, value); }, EnumNames(names), std::move(help),
+        std::move(flag));
   }
 
   const std::vector<Field>& fields() const { return fields_; }

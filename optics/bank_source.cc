@@ -27,16 +27,6 @@ PupilMap ResolveHeightMap(const BankSource& source, const OpticsOptions& options
 
 }  // namespace
 
-ZernikeBasisKind ParseZernikeBasisKind(const std::string& name) {
-  if (name == "noll") return ZernikeBasisKind::kNoll;
-  if (name == "phasecam3d") return ZernikeBasisKind::kPhaseCam3D;
-  throw Error("zernike basis '" + name + "' is not one of noll, phasecam3d");
-}
-
-std::string ZernikeBasisKindName(ZernikeBasisKind kind) {
-  return kind == ZernikeBasisKind::kPhaseCam3D ? "phasecam3d" : "noll";
-}
-
 bool BankSource::HasMask() const {
   return !height_map.empty() || !zernike.empty();
 }
@@ -70,7 +60,7 @@ nlohmann::json BankSource::ToJson() const {
   put("bank", bank);
   put("height_map", height_map);
   put("zernike", zernike);
-  if (!zernike.empty()) json["zernike_basis"] = ZernikeBasisKindName(zernike_basis);
+  if (!zernike.empty()) json["zernike_basis"] = EnumName(kZernikeBasisNames, zernike_basis);
   put("zernike_basis_file", zernike_basis_file);
   put("aperture", aperture);
   return json;

@@ -11,18 +11,9 @@
 #include "optics/optics_options.h"
 #include "optics/phase_mask.h"
 #include "optics/psf_bank.h"
+#include "optics/zernike.h"  // ZernikeBasisKind and its names.
 
 namespace codedvo::optics {
-
-// The polynomial basis of Zernike coefficients.
-enum class ZernikeBasisKind {
-  kNoll,        // Coefficient i multiplies Noll's Z_{i+1} on the unit disc.
-  kPhaseCam3D,  // PhaseCam3D's sampled basis file (zernike_basis_file).
-};
-
-// "noll", "phasecam3d"; throws naming the value otherwise.
-ZernikeBasisKind ParseZernikeBasisKind(const std::string& name);
-std::string ZernikeBasisKindName(ZernikeBasisKind kind);
 
 struct BankSource {
   std::string bank;                                          // PSF bank file; instead of a mask.

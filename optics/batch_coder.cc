@@ -40,24 +40,6 @@ bool MeasurePlans(FftPlanning planning, int frames) {
 
 }  // namespace
 
-FftPlanning ParseFftPlanning(const std::string& name) {
-  if (name == "auto") return FftPlanning::kAuto;
-  if (name == "estimate") return FftPlanning::kEstimate;
-  if (name == "measure") return FftPlanning::kMeasure;
-  throw Error("fft planning '" + name + "' is not one of auto, estimate, measure");
-}
-
-std::string FftPlanningName(FftPlanning planning) {
-  switch (planning) {
-    case FftPlanning::kEstimate:
-      return "estimate";
-    case FftPlanning::kMeasure:
-      return "measure";
-    default:
-      return "auto";
-  }
-}
-
 void BatchCodeOptions::Check() const {
   Ensure(!dataset.empty(), "batch options: dataset is required");
   Ensure(format == "png" || format == "exr" || format == "npy",

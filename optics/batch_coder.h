@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/enum_names.h"
 #include "core/rgbd_frames.h"
 #include "optics/coded_frame.h"
 #include "optics/psf_bank.h"
@@ -25,9 +26,17 @@ enum class FftPlanning {
   kMeasure,   // FFTW_MEASURE: about a second more, faster frames.
 };
 
-// "auto", "estimate", "measure"; throws naming the value otherwise.
-FftPlanning ParseFftPlanning(const std::string& name);
-std::string FftPlanningName(FftPlanning planning);
+inline constexpr EnumEntry<FftPlanning> kFftPlanningNames[] = {{FftPlanning::kAuto, "auto"},
+                                                               {FftPlanning::kEstimate, "estimate"},
+                                                               {FftPlanning::kMeasure, "measure"}};
+
+// Name <-> value through kFftPlanningNames; throws "fft planning 'x' is not one of ...".
+inline FftPlanning ParseFftPlanning(const std::string& name) {
+  return ParseEnum(kFftPlanningNames, name, "fft planning");
+}
+inline std::string FftPlanningName(FftPlanning planning) {
+  return EnumName(kFftPlanningNames, planning);
+}
 
 // Batches of more frames than this measure their FFT plans under kAuto.
 inline constexpr int kMeasurePlansAbove = 20;

@@ -48,16 +48,6 @@ Image ReadLinearRadiance(const std::filesystem::path& path, int guard_px, const 
 
 }  // namespace
 
-Colorspace ParseColorspace(const std::string& name) {
-  if (name == "srgb") return Colorspace::kSrgb;
-  if (name == "srgb-as-linear") return Colorspace::kSrgbAsLinear;
-  throw Error("colorspace '" + name + "' is not one of srgb, srgb-as-linear");
-}
-
-std::string ColorspaceName(Colorspace colorspace) {
-  return colorspace == Colorspace::kSrgbAsLinear ? "srgb-as-linear" : "srgb";
-}
-
 void CodeFrameOptions::Check() const {
   simulation.Check();
   noise.Check();
@@ -69,31 +59,29 @@ void CodeFrameOptions::Check() const {
 OptionTable<CodeFrameOptions> CodeFrameOptions::Table() {
   using O = CodeFrameOptions;
   OptionTable<O> t;
-  t.AddChoice<CodingModel>(
-      "model", [](O& o) -> CodingModel& { return o.simulation.model; }, ParseCodingModel,
-      CodingModelName, {"linear", "layered"}, "image formation model");
-  t.AddChoice<BorderMode>(
-      "border", [](O& o) -> BorderMode& { return o.simulation.border; }, ParseBorderMode,
-      BorderModeName, {"zero", "reflect"}, "values outside the image");
+  t.AddEnum(
+      "model", [](O& o) -> CodingModel& { return o.simulation.model; }, kCodingModelNames,
+      "image formation model");
+  t.AddEnum(
+      "border", [](O& o) -> BorderMode& { return o.simulation.border; }, kBorderModeNames,
+      "values outside the image");
   t.AddAt<int>(
       "fft_size", [](O& o) -> int& { return o.simulation.fft_size; },
       "tile FFT size in pixels (0: automatic, 64 for 23x23 PSFs)");
-  t.AddChoice<Colorspace>(
-      "colorspace", [](O& o) -> Colorspace& { return o.colorspace; }, ParseColorspace,
-      ColorspaceName, {"srgb", "srgb-as-linear"},
+  t.AddEnum(
+      "colorspace", [](O& o) -> Colorspace& { return o.colorspace; }, kColorspaceNames,
       "srgb: linearise 8/16-bit PNG inputs and sRGB-encode PNG outputs; srgb-as-linear: blur raw "
       "code values like CodedVO");
-  t.AddChoice<InvalidDepthPolicy>(
+  t.AddEnum(
       "invalid_depth", [](O& o) -> InvalidDepthPolicy& { return o.invalid_depth; },
-      ParseInvalidDepthPolicy, InvalidDepthPolicyName, {"error", "far", "near"},
+      kInvalidDepthPolicyNames,
       "depth 0, negative, NaN or inf: error, or map to the far / near layer");
   t.Add("depth_scale", &O::depth_scale,
         "integer depth PNGs: code values per metre (5000 ICL-NUIM/TUM, 1000 NYU/CodedVO); batch "
         "default: the layout's");
   t.Add("png_bits", &O::png_bits, "PNG output bits per sample, 8 or 16");
-  t.AddChoice<NoiseModel>("noise.model", [](O& o) -> NoiseModel& { return o.noise.model; },
-                          ParseNoiseModel, NoiseModelName, {"none", "gaussian", "poisson-gaussian"},
-                          "sensor noise model", {"noise"});
+  t.AddEnum("noise.model", [](O& o) -> NoiseModel& { return o.noise.model; }, kNoiseModelNames,
+            "sensor noise model", {"noise"});
   t.AddAt<double>("noise.sigma", [](O& o) -> double& { return o.noise.gaussian_sigma; },
                   "gaussian noise: standard deviation, full-scale units (1 = white, linear)",
                   {"noise-sigma"});
@@ -177,17 +165,6 @@ FrameInput ChooseFrameInput(const CodeFrameFiles& files, const CodeFrameOptions&
   if (layered && !files.layers.empty()) return FrameInput::kLayers;
   if (!layered && !files.linear.empty()) return FrameInput::kLinear;
   return FrameInput::kRgb;
-}
-
-std::string FrameInputName(FrameInput input) {
-  switch (input) {
-    case FrameInput::kLayers:
-      return "layers";
-    case FrameInput::kLinear:
-      return "linear";
-    default:
-      return "rgb";
-  }
 }
 
 LayerScene ReadFrameScene(const CodeFrameFiles& files, const CodeFrameOptions& options,

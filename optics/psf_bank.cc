@@ -9,7 +9,8 @@ namespace codedvo::optics {
 double PsfBank::Sum(int depth, int c) const {
   double sum = 0;
   for (int r = 0; r < kernel_size; ++r) {
-    for (int col = 0; col < kernel_size; ++col) sum += At(depth, r, col, c);
+    for (int col = 0; col < kernel_size; ++col)
+      sum += At(depth, r, col, c);
   }
   return sum;
 }
@@ -22,9 +23,9 @@ void PsfBank::Check(const std::string& context) const {
     Ensure(i == 0 || depths_m[i] > depths_m[i - 1],
            context + ": PSF bank depths must be strictly increasing");
   }
-  Ensure(kernel_size >= 1 && kernel_size % 2 == 1,
-         context + ": PSF kernels must be odd and square, found size " +
-             std::to_string(kernel_size));
+  Ensure(
+      kernel_size >= 1 && kernel_size % 2 == 1,
+      context + ": PSF kernels must be odd and square, found size " + std::to_string(kernel_size));
   const size_t expected = depths_m.size() * kernel_size * kernel_size * 3;
   Ensure(values.size() == expected, context + ": PSF bank has " + std::to_string(values.size()) +
                                         " values, expected " + std::to_string(expected));
