@@ -5,7 +5,7 @@
 //   (core/rgbd_frames.h layouts) into DIR2/Codedphasecam-<D><Model>/<stem>.png, CodedVO's folder
 //   name for a D-layer bank, so its trainer reads the result unchanged. Finished outputs are
 //   skipped (resume), frames run in parallel, and DIR2/Codedphasecam-<D><Model>.json records the
-//   run.
+//   run, with the seconds spent reading, simulating and writing summed over the frames.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <vector>
 
 #include "apps/bank_flags.h"
 #include "apps/commands.h"
@@ -182,6 +183,7 @@ void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandCont
   const int total = static_cast<int>(dataset.frames.size());
   const int todo_count = static_cast<int>(todo.size());
   int fft_size = 0;
+  std::vector<optics::CodeFrameSeconds> stage_seconds(todo.size());  // Per frame.
   if (!todo.empty()) {
     SetPlanning(f.fft_planning, todo_count, &options);
     const bool use_layers = options.simulation.model == optics::CodingModel::kLayered;
@@ -202,12 +204,18 @@ void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandCont
     ProgressBar progress("code " + folder_name, todo_count, !f.quiet && StderrIsTerminal());
     ParallelFor(todo_count, frame_threads, [&](int i, int) {
       const RgbdFrameFiles& frame = *todo[i];
-      optics::CodeFrame(simulator, bank, files_of(frame), options, folder / (frame.stem + ext),
-                        within);
+      stage_seconds[i] = optics::CodeFrame(simulator, bank, files_of(frame), options,
+                                           folder / (frame.stem + ext), within);
       progress.Advance();
     });
   }
   const double seconds = SecondsSince(start);
+  optics::CodeFrameSeconds stages;  // Summed over frames: thread-seconds when they overlap.
+  for (const optics::CodeFrameSeconds& s : stage_seconds) {
+    stages.read += s.read;
+    stages.simulate += s.simulate;
+    stages.write += s.write;
+  }
   RunRecord record;
   record.info["inputs"] = {{"dataset", f.dataset},
                            {"layout", dataset.layout},
@@ -224,7 +232,10 @@ void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandCont
                   {"layers", bank.DepthCount()},
                   {"fft_size", fft_size},
                   {"seconds", seconds},
-                  {"seconds_per_frame", todo_count ? seconds / todo_count : 0.0}};
+                  {"seconds_per_frame", todo_count ? seconds / todo_count : 0.0},
+                  {"read_seconds", stages.read},
+                  {"simulate_seconds", stages.simulate},
+                  {"write_seconds", stages.write}};
   const fs::path record_path = out_root / (folder_name + ".json");
   WriteRunRecord(record_path, context.command_line, record);
   std::printf(

@@ -1,6 +1,7 @@
 #include "optics/coded_frame.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 
@@ -245,9 +246,16 @@ void WriteCodedImage(const std::filesystem::path& path, const Image& linear,
   WriteImage(path, encoded, write);  // WriteImage rounds to the PNG's code values.
 }
 
-void CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
-               const CodeFrameFiles& files, const CodeFrameOptions& options,
-               const std::filesystem::path& out, int num_threads) {
+CodeFrameSeconds CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
+                           const CodeFrameFiles& files, const CodeFrameOptions& options,
+                           const std::filesystem::path& out, int num_threads) {
+  CodeFrameSeconds seconds;
+  auto start = std::chrono::steady_clock::now();
+  auto lap = [&start](double* stage) {  // Adds the time since the last lap to *stage.
+    const auto now = std::chrono::steady_clock::now();
+    *stage += std::chrono::duration<double>(now - start).count();
+    start = now;
+  };
   const LayerScene scene = ReadFrameScene(files, options, bank);
   if (scene.width() != simulator.width() || scene.height() != simulator.height()) {
     ThrowFileError(files.rgb.empty() ? files.layers : files.rgb,
@@ -255,7 +263,9 @@ void CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
                        " but earlier frames are " +
                        SizeText(simulator.width(), simulator.height()));
   }
+  lap(&seconds.read);
   Image coded = simulator.Simulate(scene, num_threads);
+  lap(&seconds.simulate);
   if (UsesLayerStack(files, options)) {  // Exposure as rgb/, then drop the guard band.
     const int g = files.layers_guard_px;
     Image cropped(coded.width - 2 * g, coded.height - 2 * g, 3);
@@ -268,6 +278,8 @@ void CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
   }
   AddSensorNoise(options.noise, FrameKey(files.name), &coded);
   WriteCodedImage(out, coded, options);
+  lap(&seconds.write);
+  return seconds;
 }
 
 }  // namespace codedvo::optics

@@ -90,10 +90,18 @@ void ReadFrameSize(const CodeFrameFiles& files, const CodeFrameOptions& options,
 void WriteCodedImage(const std::filesystem::path& path, const Image& linear,
                      const CodeFrameOptions& options);
 
+// Wall seconds spent in each stage of one CodeFrame call.
+struct CodeFrameSeconds {
+  double read = 0;      // ReadFrameScene: decoding the input files and assigning layers.
+  double simulate = 0;  // CodedImageSimulator::Simulate.
+  double write = 0;     // Exposure and guard crop, sensor noise, WriteCodedImage.
+};
+
 // Reads, simulates (num_threads within the frame; the simulator is built for the scene size),
-// applies the layer stack's exposure and guard crop, adds noise and writes out.
-void CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
-               const CodeFrameFiles& files, const CodeFrameOptions& options,
-               const std::filesystem::path& out, int num_threads);
+// applies the layer stack's exposure and guard crop, adds noise and writes out. Returns the
+// seconds of each stage.
+CodeFrameSeconds CodeFrame(const CodedImageSimulator& simulator, const PsfBank& bank,
+                           const CodeFrameFiles& files, const CodeFrameOptions& options,
+                           const std::filesystem::path& out, int num_threads);
 
 }  // namespace codedvo::optics

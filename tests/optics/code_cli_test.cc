@@ -128,6 +128,14 @@ TEST_F(CodeCli, BatchCodedvoNyuLayoutUsesDepthScale1000AndResumes) {
   EXPECT_EQ(record["info"]["inputs"]["layout"], "codedvo-nyu");
   EXPECT_EQ(record["info"]["options"]["depth_scale"], 1000.0);
   EXPECT_EQ(record["stats"]["frames_coded"], 3);
+  // Stage seconds, summed over frames: each stage took time, and together they fit in the
+  // run's wall time on its 2 threads.
+  const nlohmann::json& stats = record["stats"];
+  for (const char* stage : {"read_seconds", "simulate_seconds", "write_seconds"})
+    EXPECT_GT(stats[stage].get<double>(), 0.0) << stage;
+  EXPECT_LE(stats["read_seconds"].get<double>() + stats["simulate_seconds"].get<double>() +
+                stats["write_seconds"].get<double>(),
+            2 * stats["seconds"].get<double>());
   const Image single = CodeSingle(Bank(), data / "rgb" / "10.png", data / "depth" / "10.png",
                                   dir_ / "single.png", " --depth-scale 1000");
   EXPECT_EQ(ReadImage(folder / "10.png").pixels, single.pixels);
@@ -137,6 +145,7 @@ TEST_F(CodeCli, BatchCodedvoNyuLayoutUsesDepthScale1000AndResumes) {
   record = ReadRecord(data / "Codedphasecam-27Linear.json");
   EXPECT_EQ(record["stats"]["frames_coded"], 0);
   EXPECT_EQ(record["stats"]["frames_skipped"], 3);
+  EXPECT_EQ(record["stats"]["simulate_seconds"], 0.0);
   fs::remove(folder / "2.png");
   r = RunCli("code --dataset " + data.string() + Bank());
   ASSERT_EQ(r.status, 0) << r.output;
