@@ -1,9 +1,14 @@
-# Benchmarks: make bench runs them through scripts/bench.
-# bench_code: coded-image simulation (optics), 640x480, 27 layers, 2 threads.
-add_executable(bench_code bench_code.cc)
-target_link_libraries(bench_code PRIVATE codedvo_optics codedvo_core)
-target_compile_definitions(bench_code PRIVATE CODEDVO_SHARED_DIR="${CODEDVO_SHARED_DIR}")
-codedvo_warnings(bench_code)
+# Benchmarks: make bench runs every bin/bench_* through scripts/bench.
+# bench_code: `codedvo code --dataset` end to end (read, code, write) on rendered, worst-case
+# and synthetic frames, with CodedVO's Python generator measured in the same run (a script, see
+# bench/bench_code.py.in; it needs the codedvo CLI and random_depth_rgbd).
+add_executable(random_depth_rgbd random_depth_rgbd.cc)
+target_link_libraries(random_depth_rgbd PRIVATE codedvo_core)
+codedvo_warnings(random_depth_rgbd)
+configure_file(bench_code.py.in ${CMAKE_BINARY_DIR}/bin/bench_code @ONLY
+  FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ
+  WORLD_EXECUTE)
+add_custom_target(bench_code DEPENDS codedvo random_depth_rgbd)
 # bench_render: codedvo render vs Blender Cycles (renderer; a script, see bench/bench_render.sh.in).
 configure_file(bench_render.sh.in ${CMAKE_BINARY_DIR}/bin/bench_render @ONLY
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ
