@@ -11,7 +11,8 @@ path first, so that PyTorch's one-time start-up is not charged to the frame.
 
 Usage: codedvo_peer.py --peer-dir DIR --bank BANK.npy --rgb RGB.png --depth DEPTH.png
        --out-dir OUT [--depth-scale 5000] [--threads 2] [--paths linear,occlusion]
-Prints one JSON object: {"torch": version, "threads": n, "<path>": {read_s, capture_s, write_s}}.
+Prints one JSON object: {"torch": version, "threads": n, "<path>": {read_s, capture_s, write_s,
+cpu_s}}; cpu_s is the process's CPU seconds (all threads) over the frame.
 """
 import argparse
 import json
@@ -34,7 +35,7 @@ def parse_args():
 
 
 def time_path(camera, args, out_path, cv2):
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     image = cv2.cvtColor(cv2.imread(args.rgb), cv2.COLOR_BGR2RGB)
     raw_depth = cv2.imread(args.depth, cv2.IMREAD_ANYCOLOR | cv2.IMREAD_ANYDEPTH)
     if raw_depth is None:
@@ -45,7 +46,8 @@ def time_path(camera, args, out_path, cv2):
     captured = time.perf_counter()
     cv2.imwrite(out_path, cv2.cvtColor(coded, cv2.COLOR_RGB2BGR))
     written = time.perf_counter()
-    return {"read_s": read - start, "capture_s": captured - read, "write_s": written - captured}
+    return {"read_s": read - start, "capture_s": captured - read, "write_s": written - captured,
+            "cpu_s": time.process_time() - cpu_start}
 
 
 def main():
