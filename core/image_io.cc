@@ -77,10 +77,14 @@ void WriteOiioImage(const std::filesystem::path& temp, const std::filesystem::pa
   OIIO::TypeDesc format = OIIO::TypeDesc::FLOAT;
   if (png) format = options.png_bits == 16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8;
   OIIO::ImageSpec spec(image.width, image.height, image.channels, format);
+  if (png) spec.attribute("png:compressionLevel", options.png_compression_level);
   if (!png) {
     spec.channelnames =
         options.channel_names.empty() ? DefaultChannelNames(image.channels) : options.channel_names;
     spec.attribute("compression", "zip");
+    // OpenImageIO stamps the time of writing (capDate) unless told a DateTime: data files stay
+    // byte-identical for the same inputs, so give it an empty one.
+    spec.attribute("DateTime", "");
     for (const auto& [key, value] : options.string_attributes)
       spec.attribute(key, value);
     for (const auto& [key, value] : options.float_attributes)
@@ -156,6 +160,8 @@ Image SelectChannels(const Image& image, const ImageFileInfo& info,
 void WriteImage(const std::filesystem::path& path, const Image& image,
                 const ImageWriteOptions& options) {
   const std::string ext = LowerExtension(path);
+  Ensure(options.png_compression_level >= 0 && options.png_compression_level <= 9,
+         path.string() + ": PNG compression level must be in 0..9");
   Ensure(options.png_bits == 8 || options.png_bits == 16,
          path.string() + ": PNG bit depth must be 8 or 16");
   Ensure(image.channels > 0 && image.width > 0 && image.height > 0,

@@ -34,6 +34,7 @@ Image SelectChannels(const Image& image, const ImageFileInfo& info,
 
 struct ImageWriteOptions {
   int png_bits = 8;  // 8 or 16: PNG sample depth. Values are clamped to [0, 1] and rounded.
+  int png_compression_level = 6;           // zlib level of PNGs, 0 (none, fastest) to 9 (smallest).
   std::vector<std::string> channel_names;  // EXR channel names; empty means R, G, B(, A) / Y.
   std::map<std::string, std::string> string_attributes;  // Extra EXR header attributes.
   std::map<std::string, float> float_attributes;         // Extra EXR header attributes.

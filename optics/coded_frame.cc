@@ -54,6 +54,9 @@ void CodeFrameOptions::Check() const {
   Ensure(std::isfinite(depth_scale) && depth_scale > 0, "depth scale must be positive");
   Ensure(png_bits == 8 || png_bits == 16,
          "PNG bits must be 8 or 16, got " + std::to_string(png_bits));
+  Ensure(png_compression_level >= 0 && png_compression_level <= 9,
+         "code options: png_compression_level must be in 0..9, got " +
+             std::to_string(png_compression_level));
 }
 
 OptionTable<CodeFrameOptions> CodeFrameOptions::Table() {
@@ -80,6 +83,8 @@ OptionTable<CodeFrameOptions> CodeFrameOptions::Table() {
         "integer depth PNGs: code values per metre (5000 ICL-NUIM/TUM, 1000 NYU/CodedVO); batch "
         "default: the layout's");
   t.Add("png_bits", &O::png_bits, "PNG output bits per sample, 8 or 16");
+  t.Add("png_compression_level", &O::png_compression_level,
+        "zlib level of PNG outputs, 0 (fastest) to 9 (smallest)");
   t.AddEnum("noise.model", [](O& o) -> NoiseModel& { return o.noise.model; }, kNoiseModelNames,
             "sensor noise model", {"noise"});
   t.AddAt<double>("noise.sigma", [](O& o) -> double& { return o.noise.gaussian_sigma; },
@@ -222,6 +227,7 @@ void WriteCodedImage(const std::filesystem::path& path, const Image& linear,
   const std::string ext = LowerExtension(path);
   ImageWriteOptions write;
   write.png_bits = options.png_bits;
+  write.png_compression_level = options.png_compression_level;
   if (ext != ".png" || options.colorspace == Colorspace::kSrgbAsLinear) {
     WriteImage(path, linear, write);
     return;

@@ -51,6 +51,9 @@ struct CodeFrameOptions {
   double depth_scale = 5000.0;
   // Sample depth of PNG outputs, 8 or 16.
   int png_bits = 8;
+  // zlib level of PNG outputs, 0-9: 3 writes a 640x480 frame about twice as fast as zlib's
+  // default 6, for files about 4 % larger (writing was half of a depth-map frame's time).
+  int png_compression_level = 3;
   // Optional sensor noise, added to the linear coded image.
   SensorNoiseOptions noise;
   // Throws codedvo::Error naming the field that is wrong.

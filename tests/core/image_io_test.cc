@@ -1,6 +1,11 @@
 #include "core/image_io.h"
+#include "core/atomic_file.h"
 
 #include <gtest/gtest.h>
+
+#include <thread>
+
+#include <chrono>
 
 #include <fstream>
 
@@ -61,6 +66,28 @@ TEST(ImageIo, ReadImageSizeReadsTheHeader) {
   }
   int width = 0, height = 0;
   EXPECT_THROW(ReadImageSize(dir / "missing.png", &width, &height), Error);
+}
+
+// Same pixels give the same bytes whenever they are written: no time stamp in EXR headers. PNG
+// compression levels change the bytes, not the pixels.
+TEST(ImageIo, FilesAreByteIdenticalAcrossTimeAndLevelsKeepPixels) {
+  testing::TempDir dir;
+  Image image(16, 8, 3);
+  for (size_t i = 0; i < image.pixels.size(); ++i)
+    image.pixels[i] = static_cast<float>((i * 37) % 101) / 100.0f;
+  WriteImage(dir / "a.exr", image);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // capDate has 1 s resolution.
+  WriteImage(dir / "b.exr", image);
+  EXPECT_EQ(ReadTextFile(dir / "a.exr"), ReadTextFile(dir / "b.exr"));
+  ImageWriteOptions fast;
+  fast.png_compression_level = 0;
+  WriteImage(dir / "fast.png", image, fast);
+  WriteImage(dir / "small.png", image);
+  EXPECT_GT(std::filesystem::file_size(dir / "fast.png"),
+            std::filesystem::file_size(dir / "small.png"));
+  EXPECT_EQ(ReadImage(dir / "fast.png").pixels, ReadImage(dir / "small.png").pixels);
+  fast.png_compression_level = 10;
+  EXPECT_THROW(WriteImage(dir / "bad.png", image, fast), Error);
 }
 
 TEST(ImageIo, MissingAndCorruptFilesNameTheFile) {
