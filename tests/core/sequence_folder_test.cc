@@ -10,20 +10,12 @@
 #include "core/rgbd_frames.h"
 #include "core/run_record.h"
 #include "tests/core/test_dir.h"
+#include "tests/test_util.h"
 
 namespace codedvo {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string MessageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 SequenceCamera SmallCamera() {
   SequenceCamera camera;
@@ -96,32 +88,34 @@ TEST(SequenceCamera, RoundTripsThroughJson) {
 TEST(SequenceCamera, BadFilesNameTheKey) {
   nlohmann::json json = SmallCamera().ToJson();
   json["colour"] = 1;
-  EXPECT_NE(MessageOf([&] { SequenceCamera::FromJson(json, "c.json"); }).find("'colour'"),
+  EXPECT_NE(testing::ErrorOf([&] { SequenceCamera::FromJson(json, "c.json"); }).find("'colour'"),
             std::string::npos);
   json = SmallCamera().ToJson();
   json["intrinsics"]["fx"] = "wide";
-  EXPECT_NE(MessageOf([&] {
+  EXPECT_NE(testing::ErrorOf([&] {
               SequenceCamera::FromJson(json, "c.json");
             }).find("c.json: intrinsics: key 'fx'"),
             std::string::npos);
   json = SmallCamera().ToJson();
   json["intrinsics"]["guard_px"] = -1;
-  EXPECT_NE(MessageOf([&] {
+  EXPECT_NE(testing::ErrorOf([&] {
               SequenceCamera::FromJson(json, "c.json");
             }).find("c.json: intrinsics.guard_px"),
             std::string::npos);
   json = SmallCamera().ToJson();
   json["layer_depths_m"] = {1.0, 0.5};
-  EXPECT_NE(
-      MessageOf([&] { SequenceCamera::FromJson(json, "c.json"); }).find("c.json: layer_depths_m"),
-      std::string::npos);
-  json = SmallCamera().ToJson();
-  json["rendered_size"] = {8, 6};
-  EXPECT_NE(MessageOf([&] { SequenceCamera::FromJson(json, "c.json"); }).find("rendered_size"),
+  EXPECT_NE(testing::ErrorOf([&] {
+              SequenceCamera::FromJson(json, "c.json");
+            }).find("c.json: layer_depths_m"),
             std::string::npos);
   json = SmallCamera().ToJson();
+  json["rendered_size"] = {8, 6};
+  EXPECT_NE(
+      testing::ErrorOf([&] { SequenceCamera::FromJson(json, "c.json"); }).find("rendered_size"),
+      std::string::npos);
+  json = SmallCamera().ToJson();
   json.erase("frames");
-  EXPECT_NE(MessageOf([&] { SequenceCamera::FromJson(json, "c.json"); }).find("'frames'"),
+  EXPECT_NE(testing::ErrorOf([&] { SequenceCamera::FromJson(json, "c.json"); }).find("'frames'"),
             std::string::npos);
 }
 
@@ -133,7 +127,7 @@ TEST(SequenceCamera, FolderHoldsOneSequence) {
   EXPECT_NO_THROW(WriteSequenceCamera(path, camera));  // Same contents: resume.
   EXPECT_EQ(ReadSequenceCamera(path).ToJson(), camera.ToJson());
   camera.exposure = 3.0;
-  EXPECT_NE(MessageOf([&] { WriteSequenceCamera(path, camera); }).find("camera.json"),
+  EXPECT_NE(testing::ErrorOf([&] { WriteSequenceCamera(path, camera); }).find("camera.json"),
             std::string::npos);
 }
 

@@ -14,6 +14,7 @@
 #include "renderer/handheld_trajectory.h"
 #include "renderer/path_tracer.h"
 #include "scenes/builtin_scenes.h"
+#include "tests/renderer/test_scenes.h"
 
 namespace codedvo::renderer {
 namespace {
@@ -92,17 +93,6 @@ TEST(DepthStatistics, EmptyFramesAndBadInput) {
   EXPECT_EQ(s.ToJson()["frames_without_depth"], 1);
   EXPECT_THROW(s.AddFrame(Image(4, 4, 1, 1.0f), 2), Error);
   EXPECT_THROW(DepthStatistics({2.0, 1.0}), Error);
-}
-
-PinholeCamera QuarterVga() {
-  PinholeCamera cam;  // ICL-NUIM intrinsics scaled by 1/4: 160 x 120.
-  cam.width = 160;
-  cam.height = 120;
-  cam.fx = 481.2 / 4;
-  cam.fy = 480.0 / 4;
-  cam.cx = (160 - 1) / 2.0;
-  cam.cy = (120 - 1) / 2.0;
-  return cam;
 }
 
 TEST(DepthStatistics, PrimaryDepthIsThePathTracersDepth) {

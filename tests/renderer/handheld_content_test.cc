@@ -13,20 +13,10 @@
 #include "renderer/handheld_trajectory.h"
 #include "renderer/ray_caster.h"
 #include "scenes/builtin_scenes.h"
+#include "tests/renderer/test_scenes.h"
 
 namespace codedvo::renderer {
 namespace {
-
-PinholeCamera QuarterVga() {
-  PinholeCamera cam;
-  cam.width = 160;
-  cam.height = 120;
-  cam.fx = 481.2 / 4;
-  cam.fy = 480.0 / 4;
-  cam.cx = (160 - 1) / 2.0;
-  cam.cy = (120 - 1) / 2.0;
-  return cam;
-}
 
 struct Sequence {
   Trajectory poses;

@@ -55,6 +55,18 @@ inline PinholeCamera SmallCamera(int w, int h, double f) {
   return c;
 }
 
+// ICL-NUIM's 640x480 camera at a quarter of its size (160x120): cheap depth-only sequences.
+inline PinholeCamera QuarterVga() {
+  PinholeCamera cam;
+  cam.width = 160;
+  cam.height = 120;
+  cam.fx = 481.2 / 4;
+  cam.fy = 480.0 / 4;
+  cam.cx = (160 - 1) / 2.0;
+  cam.cy = (120 - 1) / 2.0;
+  return cam;
+}
+
 // Converts a camera-frame point to world for pose world_from_cam.
 inline Vec3f ToWorld(const Eigen::Isometry3d& pose, double x, double y, double z) {
   const Eigen::Vector3d p = pose * Eigen::Vector3d(x, y, z);
