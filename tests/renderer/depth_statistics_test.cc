@@ -105,7 +105,7 @@ TEST(DepthStatistics, PrimaryDepthIsThePathTracersDepth) {
   h.frames = 1;
   const Eigen::Isometry3d pose =
       MakeHandheldTrajectory(s, tracer.caster(), h).poses[0].WorldFromCam();
-  PinholeCamera cam = QuarterVga();
+  PinholeCamera cam = testing::QuarterVga();
   cam.width = 40;
   cam.height = 30;
   cam.guard_px = 3;

@@ -29,11 +29,11 @@ Sequence DefaultSequence(const std::string& name) {
   Sequence s;
   s.poses = MakeHandheldTrajectory(scene, caster, HandheldOptions());
   for (const StampedPose& pose : s.poses.poses)
-    s.depth.AddFrame(RenderPrimaryDepth(caster, QuarterVga(), pose.WorldFromCam()));
+    s.depth.AddFrame(RenderPrimaryDepth(caster, testing::QuarterVga(), pose.WorldFromCam()));
   return s;
 }
 
-class HandheldContent : public testing::TestWithParam<std::string> {};
+class HandheldContent : public ::testing::TestWithParam<std::string> {};
 
 // Asserted, per scene:
 // - every frame: at least 99 % of its pixels hit geometry (the rooms are closed) and its median
@@ -83,8 +83,8 @@ TEST_P(HandheldContent, DefaultSequenceLooksIntoTheRoom) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BuiltinScenes, HandheldContent,
-                         testing::ValuesIn(scenes::BuiltinSceneNames()),
-                         [](const testing::TestParamInfo<std::string>& info) {
+                         ::testing::ValuesIn(scenes::BuiltinSceneNames()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
                            return info.param;
                          });
 
