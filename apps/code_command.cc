@@ -151,23 +151,16 @@ void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandCont
       record_path.string().c_str());
 }
 
-}  // namespace
-
-void AddCodeCommand(CLI::App& app, const CommandContext& context) {
-  CLI::App* command = app.add_subcommand(
-      "code",
-      "coded images from all-in-focus RGB + metric depth with a PSF bank. Linear model: I_c = "
-      "sum_j (h_j * I) M_j; layered (Ikoma et al. 2021 eq. 5, occlusion-aware). Single frame "
-      "(--rgb --depth --out) or a whole dataset (--dataset)");
-  auto f = std::make_shared<CodeFlags>();
+// Single mode: one frame's inputs and output.
+void AddSingleFrameFlags(CLI::App* command, CodeFlags* f) {
   command->add_option("--rgb", f->rgb,
                       "all-in-focus colour: PNG 8/16-bit sRGB, EXR linear or .npy float32 HxWx3");
   command->add_option("--depth", f->depth,
                       "metric depth: EXR float metres (channel Z), PNG 16-bit (metres x "
                       "--depth-scale) or .npy float32 HxW metres");
   command->add_option("--layers", f->layers,
-                      "layer stack EXR (A.k, R.k G.k B.k per bank layer k); the layered model "
-                      "uses it instead of bucketing --depth");
+                      "depth layers: a sequence folder's layers/ deep EXR (one sample per "
+                      "occupied bank layer); the layered model uses it instead of --depth");
   command->add_option("--out", f->out, "coded image: .png (sRGB), .exr or .npy (linear)");
   command
       ->add_option("--guard-px", f->guard_px,
@@ -181,6 +174,10 @@ void AddCodeCommand(CLI::App& app, const CommandContext& context) {
                    "(batch mode: camera.json exposure)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+}
+
+// Batch mode: a dataset folder and its coded folder.
+void AddBatchFlags(CLI::App* command, CodeFlags* f) {
   command->add_option("--dataset", f->dataset,
                       "batch mode: an RGB-D folder (rgb/ + depth/, sequence folder, CodedVO/NYU, "
                       "or ICL-NUIM/TUM with associations.txt)");
@@ -192,6 +189,19 @@ void AddCodeCommand(CLI::App& app, const CommandContext& context) {
       ->capture_default_str();
   command->add_flag("--overwrite", f->overwrite,
                     "batch mode: recode frames whose output exists (default: skip them)");
+}
+
+}  // namespace
+
+void AddCodeCommand(CLI::App& app, const CommandContext& context) {
+  CLI::App* command = app.add_subcommand(
+      "code",
+      "coded images from all-in-focus RGB + metric depth with a PSF bank. Linear model: I_c = "
+      "sum_j (h_j * I) M_j; layered (Ikoma et al. 2021 eq. 5, occlusion-aware). Single frame "
+      "(--rgb --depth --out) or a whole dataset (--dataset)");
+  auto f = std::make_shared<CodeFlags>();
+  AddSingleFrameFlags(command, f.get());
+  AddBatchFlags(command, f.get());
   command->add_option("--code-config", f->code_config,
                       "JSON file with model, border, fft_size, colorspace, invalid_depth, "
                       "depth_scale, png_bits, noise {model, sigma, full_well_electrons, "

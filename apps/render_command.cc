@@ -58,6 +58,43 @@ void ParseShard(const std::string& text, int* index, int* count) {
     throw Error("--shard '" + text + "': need 0 <= i < N");
 }
 
+// camera.json's source: how the frames are made (the renderer adds its options).
+nlohmann::json SourceJson(const RenderFlags& f) {
+  nlohmann::json description = {{"generator", "codedvo render"},
+                                {"scene", f.scene},
+                                {"scene_seed", f.scene_options.seed},
+                                {"scene_scale", f.scene_options.scale},
+                                {"trajectory", f.trajectory}};
+  if (f.trajectory == "builtin:handheld")
+    description["trajectory_options"] = {{"seed", f.handheld.seed},
+                                         {"fps", f.handheld.fps},
+                                         {"speed_mps", f.handheld.speed_mps},
+                                         {"clearance_m", f.handheld.clearance_m}};
+  return description;
+}
+
+RunRecord RenderRecord(const RenderFlags& f, const renderer::SequenceStats& stats) {
+  RunRecord record;
+  record.stage = "render";
+  record.inputs = {{"scene", f.scene}, {"trajectory", f.trajectory}};
+  record.options = {{"camera", f.camera.Intrinsics().ToJson()},
+                    {"render", f.render.ToJson()},
+                    {"exposure", f.sequence.exposure},
+                    {"shard", f.shard},
+                    {"resume", f.sequence.resume}};
+  record.outputs = {f.sequence.out_dir.string()};
+  record.stats = {{"frames", stats.frames},
+                  {"shard_frames", stats.shard_frames},
+                  {"rendered", stats.rendered},
+                  {"skipped", stats.skipped},
+                  {"seconds", stats.seconds},
+                  {"seconds_per_frame", stats.rendered ? stats.seconds / stats.rendered : 0.0},
+                  {"rays", stats.rays},
+                  {"mrays_per_s", stats.seconds > 0 ? stats.rays / stats.seconds / 1e6 : 0.0},
+                  {"depth", stats.depth.ToJson()}};
+  return record;
+}
+
 void RunRender(RenderFlags f, const CommandContext& context) {
   ParseShard(f.shard, &f.sequence.shard_index, &f.sequence.shard_count);
   f.sequence.progress = !f.quiet && StderrIsTerminal();
@@ -80,36 +117,9 @@ void RunRender(RenderFlags f, const CommandContext& context) {
   const renderer::PathTracer tracer(scene, f.render);
   const Trajectory poses =
       renderer::LoadTrajectory({f.trajectory, f.frames, f.handheld}, scene, tracer.caster());
-  nlohmann::json description = {{"generator", "codedvo render"},
-                                {"scene", f.scene},
-                                {"scene_seed", f.scene_options.seed},
-                                {"scene_scale", f.scene_options.scale},
-                                {"trajectory", f.trajectory}};
-  if (f.trajectory == "builtin:handheld")
-    description["trajectory_options"] = {{"seed", f.handheld.seed},
-                                         {"fps", f.handheld.fps},
-                                         {"speed_mps", f.handheld.speed_mps},
-                                         {"clearance_m", f.handheld.clearance_m}};
   const renderer::SequenceStats stats =
-      renderer::RenderSequence(tracer, f.camera, poses, f.sequence, description);
-  RunRecord record;
-  record.stage = "render";
-  record.inputs = {{"scene", f.scene}, {"trajectory", f.trajectory}};
-  record.options = {{"camera", f.camera.Intrinsics().ToJson()},
-                    {"render", f.render.ToJson()},
-                    {"exposure", f.sequence.exposure},
-                    {"shard", f.shard},
-                    {"resume", f.sequence.resume}};
-  record.outputs = {f.sequence.out_dir.string()};
-  record.stats = {{"frames", stats.frames},
-                  {"shard_frames", stats.shard_frames},
-                  {"rendered", stats.rendered},
-                  {"skipped", stats.skipped},
-                  {"seconds", stats.seconds},
-                  {"seconds_per_frame", stats.rendered ? stats.seconds / stats.rendered : 0.0},
-                  {"rays", stats.rays},
-                  {"mrays_per_s", stats.seconds > 0 ? stats.rays / stats.seconds / 1e6 : 0.0},
-                  {"depth", stats.depth.ToJson()}};
+      renderer::RenderSequence(tracer, f.camera, poses, f.sequence, SourceJson(f));
+  const RunRecord record = RenderRecord(f, stats);
   const std::string name = f.sequence.shard_count == 1
                                ? "render.json"
                                : "render_shard_" + std::to_string(f.sequence.shard_index) + "_of_" +
