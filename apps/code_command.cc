@@ -61,10 +61,6 @@ void EnsureImageExtension(const fs::path& path, const std::string& flag) {
     throw Error(path.string() + ": " + flag + " must end in .png, .exr or .npy");
 }
 
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandContext& context) {
   optics::CodeFrameOptions options = ResolveOptions(f);
   const bool layers_only =
@@ -96,6 +92,7 @@ void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandCon
   record.inputs = {{"rgb", f.rgb},
                    {"depth", f.depth},
                    {"layers", f.layers},
+                   {"radiance", optics::FrameInputName(optics::ChooseFrameInput(files, options))},
                    {"bank", BankInputsJson(bank_flags)}};
   record.options = options.ToJson();
   record.outputs = {f.out};
@@ -103,7 +100,6 @@ void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandCon
                   {"height", height},
                   {"layers", bank.DepthCount()},
                   {"fft_size", simulator.fft_size()},
-                  {"input", optics::FrameInputName(optics::ChooseFrameInput(files, options))},
                   {"seconds", SecondsSince(start)}};
   const fs::path record_path = fs::path(f.out).replace_extension(".json");
   WriteRunRecord(record_path, context.command_line, record);

@@ -47,7 +47,7 @@ void CheckHeaderFields(const DeepLayers& l, const fs::path& path) {
   if (l.guard_px < 0 || 2 * l.guard_px >= std::min(l.width, l.height))
     ThrowFileError(path, std::string(kGuardAttribute) + " " + std::to_string(l.guard_px) +
                              " does not fit the image");
-  CheckDepthSamples(l.layer_depths_m, (path.string() + ": " + kDepthsAttribute).c_str());
+  CheckDepthSamples(l.layer_depths_m, path.string() + ": " + kDepthsAttribute);
 }
 
 void CheckSampleArrays(const DeepLayers& l, const fs::path& path) {

@@ -21,15 +21,17 @@ std::vector<double> LinspaceDepthsM(double min_m, double max_m, int count) {
   return depths;
 }
 
-void CheckDepthSamples(const std::vector<double>& depths_m, const char* context) {
-  const std::string where = context;
-  Ensure(!depths_m.empty(), where + ": no depth samples");
+void CheckDepthSamples(const std::vector<double>& depths_m, const std::string& name) {
+  Ensure(!depths_m.empty(), name + ": no depth samples");
   for (size_t i = 0; i < depths_m.size(); ++i) {
-    Ensure(std::isfinite(depths_m[i]) && depths_m[i] > 0,
-           where + ": depth sample " + std::to_string(i) + " is " + std::to_string(depths_m[i]) +
-               ", not a positive finite number of metres");
-    Ensure(i == 0 || depths_m[i] > depths_m[i - 1],
-           where + ": depth samples must increase strictly (sample " + std::to_string(i) + ")");
+    const std::string entry = name + "[" + std::to_string(i) + "]";
+    Ensure(
+        std::isfinite(depths_m[i]) && depths_m[i] > 0,
+        entry + " is " + std::to_string(depths_m[i]) + ", not a positive finite number of metres");
+    Ensure(i == 0 || depths_m[i] > depths_m[i - 1], name +
+                                                        " must be strictly increasing: " + entry +
+                                                        " does not increase on the entry "
+                                                        "before it");
   }
 }
 

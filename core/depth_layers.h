@@ -9,6 +9,7 @@
 //   Depths beyond either end go to that end, never dropped.
 #pragma once
 
+#include <string>
 #include <vector>
 
 namespace codedvo {
@@ -17,9 +18,10 @@ namespace codedvo {
 // count >= 1 (min_m == max_m only with count == 1).
 std::vector<double> LinspaceDepthsM(double min_m, double max_m, int count);
 
-// Throws codedvo::Error naming the problem unless depths_m is non-empty, finite, positive and
-// strictly increasing. context prefixes the message (a file or a field name).
-void CheckDepthSamples(const std::vector<double>& depths_m, const char* context);
+// Throws codedvo::Error unless depths_m is non-empty, finite, positive and strictly increasing.
+// The message starts with name (the field, e.g. "optics option depths_m" or "<file>:
+// layer_depths_m") and names the entry: "<name>[2] is -1, not a positive ...".
+void CheckDepthSamples(const std::vector<double>& depths_m, const std::string& name);
 
 // Index of the sample of depths_m (strictly increasing) nearest to depth_m in inverse depth,
 // ties to the nearer sample. depth_m must be finite and positive (callers handle invalid

@@ -30,4 +30,8 @@ struct Image {
   }
 };
 
+// The image without a border of border_px pixels on every side (a guard band). Throws
+// codedvo::Error unless 0 <= border_px and the image is wider and taller than 2 border_px.
+Image CropBorder(const Image& image, int border_px);
+
 }  // namespace codedvo

@@ -6,6 +6,10 @@
 
 namespace codedvo {
 
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 bool StderrIsTerminal() {
   return isatty(fileno(stderr)) != 0;
 }
@@ -36,8 +40,7 @@ void ProgressBar::Draw(bool final) {
   constexpr int kWidth = 30;
   const double fraction = total_ > 0 ? static_cast<double>(done_) / total_ : 1.0;
   const int filled = static_cast<int>(fraction * kWidth);
-  const double elapsed_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double elapsed_s = SecondsSince(start_);
   const double eta_s = done_ > 0 ? elapsed_s / done_ * (total_ - done_) : 0.0;
   std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d  %.1fs elapsed, ETA %.1fs", label_.c_str(), filled,
                "##############################", kWidth - filled, "", done_, total_, elapsed_s,

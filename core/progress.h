@@ -34,4 +34,7 @@ class ProgressBar {
 // True if stderr is a terminal.
 bool StderrIsTerminal();
 
+// Wall seconds since start (steady clock), for the figures of run records.
+double SecondsSince(std::chrono::steady_clock::time_point start);
+
 }  // namespace codedvo

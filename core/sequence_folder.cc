@@ -167,8 +167,7 @@ nlohmann::json CameraIntrinsics::ToJson() const {
 void SequenceCamera::Check(const std::string& context) const {
   intrinsics.Check(context);
   Ensure(std::isfinite(exposure) && exposure > 0, context + ": exposure must be positive");
-  if (!layer_depths_m.empty())
-    CheckDepthSamples(layer_depths_m, (context + ": layer_depths_m").c_str());
+  if (!layer_depths_m.empty()) CheckDepthSamples(layer_depths_m, context + ": layer_depths_m");
   Ensure(frames >= 0, context + ": frames must be >= 0");
   Ensure(std::isfinite(fps) && fps >= 0, context + ": fps must be finite and >= 0");
   Ensure(source.is_object(), context + ": source must be an object");

@@ -16,10 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 // The files CodeFrame reads for one frame: layers/ only for the layered model, linear/ only
 // for the linear one (ChooseFrameInput decides between them and the RGB).
 CodeFrameFiles FilesOf(const RgbdDataset& dataset, const RgbdFrameFiles& frame, bool layered) {

@@ -8,6 +8,7 @@
 #include "core/depth_io.h"
 #include "core/error.h"
 #include "core/image_io.h"
+#include "core/progress.h"
 #include "core/srgb.h"
 
 namespace codedvo::optics {
@@ -249,9 +250,6 @@ CodeFrameTimes CodeFrame(const CodedImageSimulator& simulator, const PsfBank& ba
                          const CodeFrameFiles& files, const CodeFrameOptions& options,
                          const std::filesystem::path& out, int num_threads) {
   using Clock = std::chrono::steady_clock;
-  const auto since = [](Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-  };
   CodeFrameTimes times;
   auto start = Clock::now();
   const LayerScene scene = ReadFrameScene(files, options, bank);
@@ -261,27 +259,22 @@ CodeFrameTimes CodeFrame(const CodedImageSimulator& simulator, const PsfBank& ba
                        " but earlier frames are " +
                        SizeText(simulator.width(), simulator.height()));
   }
-  times.read_s = since(start);
+  times.read_s = SecondsSince(start);
   start = Clock::now();
   Image coded = simulator.Simulate(scene, num_threads);
-  times.simulate_s = since(start);
+  times.simulate_s = SecondsSince(start);
   start = Clock::now();
   const FrameInput input = ChooseFrameInput(files, options);
-  if (input == FrameInput::kLinear) {  // Exposure as rgb/ (the blur is linear in it).
+  // layers/ are padded by the guard band (linear/ was cropped on reading); both take rgb/'s
+  // exposure, which commutes with the linear blur.
+  if (input == FrameInput::kLayers) coded = CropBorder(coded, files.guard_px);
+  if (input != FrameInput::kRgb) {
     for (float& v : coded.pixels)
       v = static_cast<float>(files.exposure * v);
-  } else if (input == FrameInput::kLayers) {  // Exposure as rgb/, then drop the guard band.
-    const int g = files.guard_px;
-    Image cropped(coded.width - 2 * g, coded.height - 2 * g, 3);
-    for (int y = 0; y < cropped.height; ++y)
-      for (int x = 0; x < cropped.width; ++x)
-        for (int c = 0; c < 3; ++c)
-          cropped.At(x, y, c) = static_cast<float>(files.exposure * coded.At(x + g, y + g, c));
-    coded = std::move(cropped);
   }
   AddSensorNoise(options.noise, FrameKey(files.name), &coded);
   WriteCodedImage(out, coded, options);
-  times.write_s = since(start);
+  times.write_s = SecondsSince(start);
   return times;
 }
 

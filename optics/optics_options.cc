@@ -53,12 +53,7 @@ void OpticsOptions::Check() const {
     Ensure(depth_count == 1 || depth_max_m > depth_min_m,
            "optics option depth_max_m must be greater than depth_min_m");
   } else {
-    for (size_t i = 0; i < depths_m.size(); ++i) {
-      EnsurePositive(depths_m[i], "depths_m[" + std::to_string(i) + "]", "metres");
-      Ensure(
-          i == 0 || depths_m[i] > depths_m[i - 1],
-          "optics option depths_m must be strictly increasing (entry " + std::to_string(i) + ")");
-    }
+    CheckDepthSamples(depths_m, "optics option depths_m");
   }
   Ensure(pupil_samples >= 2,
          "optics option pupil_samples must be >= 2, got " + std::to_string(pupil_samples));

@@ -97,12 +97,7 @@ void RenderOptions::Check() const {
   Ensure(tile_px >= 1 && tile_px <= 1024, "render: tile_px must be in [1, 1024]");
   for (float e : environment)
     Ensure(std::isfinite(e) && e >= 0.0f, "render: environment radiance must be >= 0");
-  for (size_t i = 0; i < layer_depths_m.size(); ++i) {
-    Ensure(std::isfinite(layer_depths_m[i]) && layer_depths_m[i] > 0.0,
-           "render: layer depths must be positive");
-    Ensure(i == 0 || layer_depths_m[i] > layer_depths_m[i - 1],
-           "render: layer depths must be strictly increasing");
-  }
+  if (!layer_depths_m.empty()) CheckDepthSamples(layer_depths_m, "render: layer_depths_m");
 }
 
 nlohmann::json RenderOptions::ToJson() const {

@@ -23,16 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-Image Crop(const Image& image, int guard) {
-  if (guard == 0) return image;
-  Image out(image.width - 2 * guard, image.height - 2 * guard, image.channels);
-  for (int y = 0; y < out.height; ++y)
-    for (int x = 0; x < out.width; ++x)
-      for (int c = 0; c < image.channels; ++c)
-        out.At(x, y, c) = image.At(x + guard, y + guard, c);
-  return out;
-}
-
 Image ToSrgb(const Image& linear, double exposure) {
   Image out = linear;
   for (float& v : out.pixels)
@@ -58,12 +48,13 @@ void WriteFrame(const SequenceFolder& folder, const std::string& stem, const Ren
   std::vector<std::function<void()>> writes;
   if (!ro.layer_depths_m.empty())  // Deep samples near to far (core/deep_layers.h).
     writes.push_back([&] { WriteDeepLayers(folder.Layers(stem), f.layers); });
-  const Image depth = Crop(f.depth_m, camera.guard_px);
+  const Image depth = CropBorder(f.depth_m, camera.guard_px);
   writes.push_back([&] { WriteImage(folder.Linear(stem), f.linear); });
   writes.push_back([&] { WriteDepth(folder.DepthExr(stem), depth, 1.0); });
   writes.push_back([&] { WriteDepth(folder.DepthPng(stem), depth, kSequencePngDepthScale); });
-  writes.push_back(
-      [&] { WriteImage(folder.Rgb(stem), ToSrgb(Crop(f.linear, camera.guard_px), exposure)); });
+  writes.push_back([&] {
+    WriteImage(folder.Rgb(stem), ToSrgb(CropBorder(f.linear, camera.guard_px), exposure));
+  });
   ParallelFor(static_cast<int>(writes.size()), ro.threads,
               [&](int index, int) { writes[index](); });
 }
@@ -130,7 +121,7 @@ SequenceStats RenderSequence(const PathTracer& tracer, const PinholeCamera& came
     ++stats.rendered;
     bar.Advance();
   }
-  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats.seconds = SecondsSince(start);
   return stats;
 }
 

@@ -90,6 +90,20 @@ TEST(ImageIo, FilesAreByteIdenticalAcrossTimeAndLevelsKeepPixels) {
   EXPECT_THROW(WriteImage(dir / "bad.png", image, fast), Error);
 }
 
+TEST(Image, CropBorderDropsTheGuardBand) {
+  Image image(5, 4, 2);
+  for (size_t i = 0; i < image.pixels.size(); ++i)
+    image.pixels[i] = static_cast<float>(i);
+  const Image inner = CropBorder(image, 1);
+  ASSERT_EQ(inner.width, 3);
+  ASSERT_EQ(inner.height, 2);
+  EXPECT_EQ(inner.At(0, 0, 1), image.At(1, 1, 1));
+  EXPECT_EQ(inner.At(2, 1, 0), image.At(3, 2, 0));
+  EXPECT_EQ(CropBorder(image, 0).pixels, image.pixels);
+  EXPECT_THROW(CropBorder(image, 2), Error);
+  EXPECT_THROW(CropBorder(image, -1), Error);
+}
+
 TEST(ImageIo, MissingAndCorruptFilesNameTheFile) {
   testing::TempDir dir;
   try {

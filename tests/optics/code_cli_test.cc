@@ -95,6 +95,7 @@ TEST_F(CodeCli, SingleModeMatchesTheLibraryAndWritesARecord) {
     EXPECT_EQ(ReadImage(out).pixels, ReadImage(dir_ / "lib.png").pixels) << model;
     const nlohmann::json record = ReadRecord(fs::path(out).replace_extension(".json"));
     EXPECT_EQ(record["info"]["options"]["model"], model);
+    EXPECT_EQ(record["info"]["inputs"]["radiance"], "rgb");
     EXPECT_EQ(record["stats"]["layers"], kLayers);
     EXPECT_EQ(record["stats"]["width"], kW);
   }
