@@ -200,8 +200,8 @@ void AddCodeCommand(CLI::App& app, const CommandContext& context) {
   AddBatchFlags(command, f.get());
   command->add_option("--code-config", f->code_config,
                       "JSON file with model, border, fft_size, colorspace, invalid_depth, "
-                      "depth_scale, png_bits, noise {model, sigma, full_well_electrons, "
-                      "read_noise_electrons, seed}; flags override it");
+                      "depth_scale, png_bits, png_compression_level, noise {model, sigma, "
+                      "full_well_electrons, read_noise_electrons, seed}; flags override it");
   f->options = std::make_unique<OptionFlags<optics::CodeFrameOptions>>(
       command, optics::CodeFrameOptions::Table());
   command
