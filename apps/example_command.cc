@@ -11,7 +11,6 @@
 #include "core/image_io.h"
 #include "core/run_record.h"
 #include "core/sequence_folder.h"
-#include "core/srgb.h"
 #include "core/synthetic_rgbd.h"
 
 namespace codedvo::apps {
@@ -21,13 +20,6 @@ struct ExampleFlags {
   std::filesystem::path out_dir;
   SyntheticRgbdOptions frame;
 };
-
-Image EncodeSrgb(const Image& linear) {
-  Image encoded = linear;
-  for (float& v : encoded.pixels)
-    v = LinearToSrgb(std::clamp(v, 0.0f, 1.0f));
-  return encoded;
-}
 
 nlohmann::json FrameOptionsJson(const SyntheticRgbdOptions& o) {
   return {{"width", o.width},
@@ -60,7 +52,9 @@ void RunExample(const ExampleFlags& flags, const CommandContext& context) {
   const RgbdFrame frame = MakeSyntheticRgbd(flags.frame);
   const SequenceFolder folder{flags.out_dir};
   const std::string stem = FrameStem(0);
-  WriteImage(folder.Rgb(stem), EncodeSrgb(frame.rgb_linear));
+  ImageWriteOptions srgb;
+  srgb.png_srgb = true;
+  WriteImage(folder.Rgb(stem), frame.rgb_linear, srgb);
   WriteImage(folder.Linear(stem), frame.rgb_linear);
   WriteDepth(folder.DepthExr(stem), frame.depth_m, 1.0);
   WriteDepth(folder.DepthPng(stem), frame.depth_m, kSequencePngDepthScale);

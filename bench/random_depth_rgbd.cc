@@ -16,7 +16,6 @@
 #include "core/depth_io.h"
 #include "core/error.h"
 #include "core/image_io.h"
-#include "core/srgb.h"
 #include "core/synthetic_rgbd.h"
 
 namespace {
@@ -46,9 +45,9 @@ void WriteFrame(const Settings& s, int index) {
   texture.height = s.height;
   texture.seed = s.seed + static_cast<uint64_t>(index);
   Image rgb = MakeSyntheticRgbd(texture).rgb_linear;
-  for (float& v : rgb.pixels)
-    v = LinearToSrgb(std::clamp(v, 0.0f, 1.0f));
-  WriteImage(s.out / "rgb" / (std::string(stem) + ".png"), rgb);
+  ImageWriteOptions srgb;
+  srgb.png_srgb = true;
+  WriteImage(s.out / "rgb" / (std::string(stem) + ".png"), rgb, srgb);
   Image depth(s.width, s.height, 1);
   uint64_t state = s.seed * 0x100000001b3ULL + static_cast<uint64_t>(index);
   for (float& d : depth.pixels) {

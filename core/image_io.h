@@ -33,7 +33,10 @@ Image SelectChannels(const Image& image, const ImageFileInfo& info,
                      const std::vector<std::string>& names, const std::filesystem::path& path);
 
 struct ImageWriteOptions {
-  int png_bits = 8;  // 8 or 16: PNG sample depth. Values are clamped to [0, 1] and rounded.
+  int png_bits = 8;       // 8 or 16: PNG sample depth. Values are clamped to [0, 1] and rounded.
+  bool png_srgb = false;  // PNG: values are linear and get the sRGB curve before rounding.
+  bool exr_half = false;  // EXR: 16-bit half channels if every value fits (|v| <= 65504), else
+                          // float: half keeps 11 significant bits, a third of float's size.
   int png_compression_level = 6;           // zlib level of PNGs, 0 (none, fastest) to 9 (smallest).
   std::vector<std::string> channel_names;  // EXR channel names; empty means R, G, B(, A) / Y.
   std::map<std::string, std::string> string_attributes;  // Extra EXR header attributes.

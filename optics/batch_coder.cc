@@ -16,16 +16,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The files CodeFrame reads for one frame: layers/ only for the layered model, linear/ only
-// for the linear one (ChooseFrameInput decides between them and the RGB).
+// The files CodeFrame reads for one frame: layers/ only for the layered model, linear/ for
+// both (ChooseFrameInput decides between them and the RGB).
 CodeFrameFiles FilesOf(const RgbdDataset& dataset, const RgbdFrameFiles& frame, bool layered) {
   CodeFrameFiles files{frame.rgb,  frame.depth,      fs::path(),
                        frame.stem, dataset.guard_px, dataset.exposure};
-  if (layered) {
-    files.layers = frame.layers;
-  } else {
-    files.linear = frame.linear;
-  }
+  if (layered) files.layers = frame.layers;
+  files.linear = frame.linear;
   return files;
 }
 
@@ -63,10 +60,14 @@ nlohmann::json BatchCodeResult::InputsJson() const {
 nlohmann::json BatchCodeResult::StatsJson() const {
   const double frame_s = frame_times.read_s + frame_times.simulate_s + frame_times.write_s;
   const auto share = [&](double s) { return frame_s > 0 ? s / frame_s : 0.0; };
+  nlohmann::json by_size = nlohmann::json::object();
+  for (const auto& [size, frames] : frame_times.frames_by_fft_size)
+    by_size[std::to_string(size)] = frames;
   return {{"frames_total", frames_total},
           {"frames_coded", frames_coded},
           {"frames_skipped", frames_total - frames_coded},
           {"fft_size", fft_size},
+          {"frames_by_fft_size", by_size},
           {"seconds", seconds},
           {"seconds_per_frame", frames_coded ? seconds / frames_coded : 0.0},
           {"read_seconds", frame_times.read_s},

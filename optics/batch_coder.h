@@ -65,10 +65,11 @@ struct BatchCodeResult {
   int frames_total = 0;           // Frames in the dataset.
   int frames_coded = 0;           // Frames coded by this run.
   int layer_stacks = 0;           // Frames with a layers/ file.
-  int fft_size = 0;               // Tile FFT size (0 if no frame was coded).
-  double depth_scale = 0.0;       // The integer depth-PNG scale used.
-  double seconds = 0.0;           // Wall time of the whole batch, bank excluded.
-  CodeFrameTimes frame_times;     // Per-stage seconds summed over the coded frames.
+  int fft_size = 0;            // Tile FFT size N0 (0 if no frame was coded); frame_times says which
+                               // size each frame took.
+  double depth_scale = 0.0;    // The integer depth-PNG scale used.
+  double seconds = 0.0;        // Wall time of the whole batch, bank excluded.
+  CodeFrameTimes frame_times;  // Per-stage seconds summed over the coded frames.
 
   nlohmann::json InputsJson() const;  // dataset layout, frames, layer stacks, radiance.
   nlohmann::json StatsJson() const;   // Counts, seconds, per-stage seconds and shares.

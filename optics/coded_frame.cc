@@ -169,7 +169,7 @@ LayerScene ReadLayerStack(const std::filesystem::path& path, const std::vector<d
 FrameInput ChooseFrameInput(const CodeFrameFiles& files, const CodeFrameOptions& options) {
   const bool layered = options.simulation.model == CodingModel::kLayered;
   if (layered && !files.layers.empty()) return FrameInput::kLayers;
-  if (!layered && !files.linear.empty()) return FrameInput::kLinear;
+  if (!files.linear.empty()) return FrameInput::kLinear;
   return FrameInput::kRgb;
 }
 
@@ -229,20 +229,18 @@ void WriteCodedImage(const std::filesystem::path& path, const Image& linear,
   ImageWriteOptions write;
   write.png_bits = options.png_bits;
   write.png_compression_level = options.png_compression_level;
-  if (ext != ".png" || options.colorspace == Colorspace::kSrgbAsLinear) {
-    WriteImage(path, linear, write);
-    return;
-  }
-  Image encoded = linear;
-  for (float& v : encoded.pixels)
-    v = LinearToSrgb(std::clamp(std::isfinite(v) ? v : 0.0f, 0.0f, 1.0f));
-  WriteImage(path, encoded, write);  // WriteImage rounds to the PNG's code values.
+  // PNG code values are sRGB-encoded (WriteImage clamps, encodes and rounds) unless the
+  // colour space says the values are the code values already.
+  write.png_srgb = ext == ".png" && options.colorspace != Colorspace::kSrgbAsLinear;
+  WriteImage(path, linear, write);
 }
 
 CodeFrameTimes& CodeFrameTimes::operator+=(const CodeFrameTimes& other) {
   read_s += other.read_s;
   simulate_s += other.simulate_s;
   write_s += other.write_s;
+  for (const auto& [size, frames] : other.frames_by_fft_size)
+    frames_by_fft_size[size] += frames;
   return *this;
 }
 
@@ -261,8 +259,10 @@ CodeFrameTimes CodeFrame(const CodedImageSimulator& simulator, const PsfBank& ba
   }
   times.read_s = SecondsSince(start);
   start = Clock::now();
-  Image coded = simulator.Simulate(scene, num_threads);
+  int fft_size = 0;
+  Image coded = simulator.Simulate(scene, num_threads, &fft_size);
   times.simulate_s = SecondsSince(start);
+  times.frames_by_fft_size[fft_size] = 1;
   start = Clock::now();
   const FrameInput input = ChooseFrameInput(files, options);
   // layers/ are padded by the guard band (linear/ was cropped on reading); both take rgb/'s

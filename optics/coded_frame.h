@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -79,19 +80,20 @@ struct CodeFrameFiles {
                                    // exposure); the result is clipped only after the blur, as a
                                    // sensor saturates.
   std::filesystem::path linear{};  // Optional HDR radiance (sequence folder linear/, padded by
-                                   // guard_px); the linear model uses it instead of rgb if set.
+                                   // guard_px); used instead of rgb if set (and, for the
+                                   // layered model, layers is not).
 };
 
 // The radiance a frame is coded from, given its files and the model.
 enum class FrameInput {
   kRgb,     // rgb + depth: the 8/16-bit image is clipped to [0, 1] before the blur.
   kLayers,  // layers (layered model): HDR layer radiance x exposure, guard band cropped after.
-  kLinear,  // linear + depth (linear model): HDR radiance x exposure, guard band cropped before
-            // (depth/ is cropped), clipped after the blur.
+  kLinear,  // linear + depth: HDR radiance x exposure, guard band cropped before (depth/ is
+            // cropped), clipped after the blur.
 };
 
-// Which input CodeFrame uses: kLayers if files.layers is set and the model is layered, kLinear
-// if files.linear is set and the model is linear, else kRgb.
+// Which input CodeFrame uses: kLayers if files.layers is set and the model is layered, else
+// kLinear if files.linear is set (both models code the same HDR radiance), else kRgb.
 FrameInput ChooseFrameInput(const CodeFrameFiles& files, const CodeFrameOptions& options);
 
 // The inputs' names: the folder each comes from, for run records.
@@ -134,9 +136,10 @@ void WriteCodedImage(const std::filesystem::path& path, const Image& linear,
 
 // Wall seconds of the stages of CodeFrame.
 struct CodeFrameTimes {
-  double read_s = 0.0;      // Reading and decoding the input files into a LayerScene.
-  double simulate_s = 0.0;  // CodedImageSimulator::Simulate: the FFT kernel.
-  double write_s = 0.0;     // Exposure, crop, noise, encoding and writing the output.
+  double read_s = 0.0;                    // Reading and decoding the input files into a LayerScene.
+  double simulate_s = 0.0;                // CodedImageSimulator::Simulate: the FFT kernel.
+  double write_s = 0.0;                   // Exposure, crop, noise, encoding and writing the output.
+  std::map<int, int> frames_by_fft_size;  // Tile FFT size -> frames coded with it.
   CodeFrameTimes& operator+=(const CodeFrameTimes& other);
 };
 

@@ -37,7 +37,8 @@ void CodedImageOptions::Check() const {
 
 int AutomaticFftSize(int kernel_size) {
   // Small tiles touch fewer layers (per-tile culling) but waste 2 (K - 1) / N of each side on the
-  // overlap; measured with the 27-layer 23x23 bank, N = 64 beats 96 and 128 for both models.
+  // overlap; measured with the 27-layer 23x23 bank on rendered rooms, N = 64 beats 96 and 128
+  // for both models (ChooseGrid takes 2 N where every tile holds many layers).
   const double wanted = std::max(64.0, 2.5 * (kernel_size - 1));
   int n = 64;
   while (n < wanted)
@@ -45,25 +46,34 @@ int AutomaticFftSize(int kernel_size) {
   return n;
 }
 
+// One tiling of the image: overlap-save tiles of n x n inputs and valid x valid outputs, with
+// the tile size's FFT plan and the bank's spectra at that size.
+struct TileGrid {
+  int n = 0;
+  int valid = 0;  // Valid outputs per tile side, n - kernel + 1.
+  int spectrum_size = 0;
+  int tiles_x = 0;
+  int tiles_y = 0;
+  std::unique_ptr<FftwPlan2d> plan;
+  FftwComplex spectra;  // layers * 3 spectra, each scaled by 1 / n^2.
+
+  const fftwf_complex* Spectrum(int k, int c) const {
+    return spectra.data() + static_cast<size_t>(k * 3 + c) * spectrum_size;
+  }
+  int TileCount() const { return tiles_x * tiles_y; }
+};
+
 struct CodedImageSimulator::Impl {
   int width = 0;
   int height = 0;
   int layers = 0;
   int kernel = 0;
   int radius = 0;
-  int n = 0;
-  int valid = 0;  // Valid outputs per tile side, n - kernel + 1.
-  int spectrum_size = 0;
-  int tiles_x = 0;
-  int tiles_y = 0;
   CodedImageOptions options;
-  std::unique_ptr<FftwPlan2d> plan;
-  FftwComplex spectra;        // layers * 3 spectra, each scaled by 1 / n^2.
+  // grids[0]: options.fft_size, or the automatic size; automatic sizing adds twice that size,
+  // and each frame takes the one with the smaller estimated cost (ChooseGrid).
+  std::vector<TileGrid> grids;
   std::vector<float> floors;  // kEnergyFloor * PSF sum, per (layer, channel).
-
-  const fftwf_complex* Spectrum(int k, int c) const {
-    return spectra.data() + static_cast<size_t>(k * 3 + c) * spectrum_size;
-  }
 };
 
 namespace {
@@ -102,9 +112,9 @@ struct Tile {
 
 class TileRunner {
  public:
-  TileRunner(const CodedImageSimulator::Impl& sim, const LayerScene& scene, const float* composite,
-             Image* out)
-      : s_(sim), scene_(scene), composite_(composite), out_(out) {}
+  TileRunner(const CodedImageSimulator::Impl& sim, const TileGrid& grid, const LayerScene& scene,
+             const float* composite, Image* out)
+      : s_(sim), g_(grid), scene_(scene), composite_(composite), out_(out) {}
 
   void Run(const Tile& tile, Workspace* ws) const {
     MapSources(tile, ws);
@@ -119,7 +129,7 @@ class TileRunner {
 
  private:
   void MapSources(const Tile& tile, Workspace* ws) const {
-    const int n = s_.n;
+    const int n = g_.n;
     std::vector<int> xs(n), ys(n);
     for (int u = 0; u < n; ++u) {
       xs[u] = BorderSource(tile.x0 - s_.radius + u, s_.width, s_.options.border);
@@ -202,7 +212,7 @@ class TileRunner {
   }
 
   // Index into an n x n result of output pixel (ox, oy) of the tile.
-  int ValidIndex(int ox, int oy) const { return (oy + 2 * s_.radius) * s_.n + ox + 2 * s_.radius; }
+  int ValidIndex(int ox, int oy) const { return (oy + 2 * s_.radius) * g_.n + ox + 2 * s_.radius; }
 
   void RunLinear(const Tile& tile, Workspace* ws) const {
     const size_t count = ws->source.size();
@@ -212,11 +222,11 @@ class TileRunner {
         const long p = ws->source[i];
         in[i] = p >= 0 ? composite_[p * 3 + c] : 0.0f;
       }
-      s_.plan->Forward(in, ws->spectrum_in.data());
+      g_.plan->Forward(in, ws->spectrum_in.data());
       for (int k = 0; k < s_.layers; ++k) {
         if (!ws->present[k]) continue;
-        Multiply(ws->spectrum_in.data(), s_.Spectrum(k, c), ws->product.data(), s_.spectrum_size);
-        s_.plan->Inverse(ws->product.data(), ws->out_a.data());
+        Multiply(ws->spectrum_in.data(), g_.Spectrum(k, c), ws->product.data(), g_.spectrum_size);
+        g_.plan->Inverse(ws->product.data(), ws->out_a.data());
         const float* blurred = ws->out_a.data();
         for (int oy = 0; oy < tile.h; ++oy) {
           for (int ox = 0; ox < tile.w; ++ox) {
@@ -230,25 +240,25 @@ class TileRunner {
   }
 
   void RunLayered(const Tile& tile, Workspace* ws) const {
-    const int size = s_.spectrum_size;
+    const int size = g_.spectrum_size;
     float* in = ws->in.data();
     std::fill(ws->acc.begin(), ws->acc.end(), 0.0f);
     std::memset(ws->spectrum_cum.data(), 0, sizeof(fftwf_complex) * size);
     for (int k = s_.layers - 1; k >= 0; --k) {  // Far to near.
       if (!ws->present[k]) continue;
       ScatterLayer(k, -1, *ws, in);  // The plan may overwrite its input: refilled each time.
-      s_.plan->Forward(in, ws->spectrum_mask.data());
+      g_.plan->Forward(in, ws->spectrum_mask.data());
       Accumulate(ws->spectrum_mask.data(), ws->spectrum_cum.data(), size);
       for (int c = 0; c < 3; ++c) {
         ScatterLayer(k, c, *ws, in);
-        s_.plan->Forward(in, ws->spectrum_in.data());
-        const fftwf_complex* h = s_.Spectrum(k, c);
+        g_.plan->Forward(in, ws->spectrum_in.data());
+        const fftwf_complex* h = g_.Spectrum(k, c);
         Multiply(ws->spectrum_in.data(), h, ws->product.data(), size);
-        s_.plan->Inverse(ws->product.data(), ws->out_a.data());
+        g_.plan->Inverse(ws->product.data(), ws->out_a.data());
         Multiply(ws->spectrum_mask.data(), h, ws->product.data(), size);
-        s_.plan->Inverse(ws->product.data(), ws->out_b.data());
+        g_.plan->Inverse(ws->product.data(), ws->out_b.data());
         Multiply(ws->spectrum_cum.data(), h, ws->product.data(), size);
-        s_.plan->Inverse(ws->product.data(), ws->out_e.data());
+        g_.plan->Inverse(ws->product.data(), ws->out_e.data());
         Composite(tile, s_.floors[k * 3 + c], c, ws);
       }
     }
@@ -256,7 +266,7 @@ class TileRunner {
       for (int ox = 0; ox < tile.w; ++ox) {
         const size_t p = static_cast<size_t>(tile.y0 + oy) * s_.width + tile.x0 + ox;
         for (int c = 0; c < 3; ++c)
-          out_->pixels[p * 3 + c] = ws->acc[(static_cast<size_t>(oy) * s_.valid + ox) * 3 + c];
+          out_->pixels[p * 3 + c] = ws->acc[(static_cast<size_t>(oy) * g_.valid + ox) * 3 + c];
       }
     }
   }
@@ -273,17 +283,110 @@ class TileRunner {
         if (!(energy > floor)) continue;
         const float ra = std::max(a[i], 0.0f) / energy;
         const float rb = std::clamp(b[i] / energy, 0.0f, 1.0f);
-        float& acc = ws->acc[(static_cast<size_t>(oy) * s_.valid + ox) * 3 + c];
+        float& acc = ws->acc[(static_cast<size_t>(oy) * g_.valid + ox) * 3 + c];
         acc = ra + (1.0f - rb) * acc;
       }
     }
   }
 
   const CodedImageSimulator::Impl& s_;
+  const TileGrid& g_;
   const LayerScene& scene_;
   const float* composite_;
   Image* out_;
 };
+
+}  // namespace
+
+namespace {
+
+// The plan and bank spectra of tiles of n x n.
+TileGrid MakeTileGrid(const PsfBank& bank, int n, int width, int height, bool measure_plans) {
+  TileGrid g;
+  g.n = n;
+  g.valid = n - bank.kernel_size + 1;
+  g.spectrum_size = n * (n / 2 + 1);
+  g.tiles_x = (width + g.valid - 1) / g.valid;
+  g.tiles_y = (height + g.valid - 1) / g.valid;
+  g.plan = std::make_unique<FftwPlan2d>(n, measure_plans);
+  const int layers = bank.DepthCount();
+  g.spectra = FftwComplex(static_cast<size_t>(layers) * 3 * g.spectrum_size);
+  FftwReal kernel(static_cast<size_t>(n) * n);
+  const float scale = 1.0f / (static_cast<float>(n) * n);
+  for (int k = 0; k < layers; ++k) {
+    for (int c = 0; c < 3; ++c) {
+      std::fill(kernel.data(), kernel.data() + kernel.size(), 0.0f);
+      for (int row = 0; row < bank.kernel_size; ++row) {
+        for (int col = 0; col < bank.kernel_size; ++col)
+          kernel.data()[row * n + col] = bank.At(k, row, col, c);
+      }
+      fftwf_complex* spectrum = g.spectra.data() + static_cast<size_t>(k * 3 + c) * g.spectrum_size;
+      g.plan->Forward(kernel.data(), spectrum);
+      for (int i = 0; i < g.spectrum_size; ++i) {
+        spectrum[i][0] *= scale;
+        spectrum[i][1] *= scale;
+      }
+    }
+  }
+  return g;
+}
+
+// Per pixel, the set of layers it holds as bits (layer count <= 64).
+std::vector<uint64_t> PixelLayerBits(const LayerScene& scene) {
+  std::vector<uint64_t> bits(static_cast<size_t>(scene.width()) * scene.height(), 0);
+  for (size_t p = 0; p < bits.size(); ++p) {
+    if (scene.HasLabels()) {
+      bits[p] = uint64_t{1} << scene.Label(p);
+      continue;
+    }
+    for (uint32_t s = scene.SampleBegin(p); s < scene.SampleEnd(p); ++s)
+      bits[p] |= uint64_t{1} << scene.SampleLayer(s);
+  }
+  return bits;
+}
+
+// The number of layers present in rows [y0, y1) x columns [x0, x1) of the image (clipped).
+int LayersIn(const std::vector<uint64_t>& bits, int width, int height, int x0, int y0, int x1,
+             int y1) {
+  uint64_t set = 0;
+  for (int y = std::max(0, y0); y < std::min(height, y1); ++y) {
+    const uint64_t* row = bits.data() + static_cast<size_t>(y) * width;
+    for (int x = std::max(0, x0); x < std::min(width, x1); ++x)
+      set |= row[x];
+  }
+  return __builtin_popcountll(set);
+}
+
+// Estimated cost of a frame on grid g, in transforms of the grid's size: per tile, the layered
+// model transforms 4 inputs and 9 products for each layer present in the tile's input region,
+// the linear model 3 inputs plus 3 products for each layer present in its output region. (With
+// reflected borders the input region can see mirrored layers; the estimate ignores them.)
+double GridTransforms(const CodedImageSimulator::Impl& s, const TileGrid& g,
+                      const std::vector<uint64_t>& bits) {
+  const bool layered = s.options.model == CodingModel::kLayered;
+  const int reach = layered ? s.radius : 0;
+  double transforms = 0;
+  for (int ty = 0; ty < g.tiles_y; ++ty) {
+    for (int tx = 0; tx < g.tiles_x; ++tx) {
+      const int x0 = tx * g.valid, y0 = ty * g.valid;
+      const int present = LayersIn(bits, s.width, s.height, x0 - reach, y0 - reach,
+                                   x0 + g.valid + reach, y0 + g.valid + reach);
+      transforms += layered ? 13.0 * present : 3.0 + 3.0 * present;
+    }
+  }
+  return transforms;
+}
+
+// The grid to code scene on: the one of smallest estimated cost (GridTransforms x the grid's
+// cost per transform, kLargerTileCost for the doubled size). Deterministic: it depends on the
+// scene only, so the same frame always gets the same tiling and the same bytes.
+const TileGrid& ChooseGrid(const CodedImageSimulator::Impl& s, const LayerScene& scene) {
+  if (s.grids.size() == 1 || s.layers > 64) return s.grids[0];
+  const std::vector<uint64_t> bits = PixelLayerBits(scene);
+  const double small = GridTransforms(s, s.grids[0], bits);
+  const double large = kLargerTileCost * GridTransforms(s, s.grids[1], bits);
+  return large < small ? s.grids[1] : s.grids[0];
+}
 
 }  // namespace
 
@@ -301,34 +404,17 @@ CodedImageSimulator::CodedImageSimulator(const PsfBank& bank, int width, int hei
   s.kernel = bank.kernel_size;
   s.radius = bank.kernel_size / 2;
   s.options = options;
-  s.n = options.fft_size > 0 ? options.fft_size : AutomaticFftSize(s.kernel);
-  Ensure(s.n >= 2 * s.kernel - 1, "fft_size " + std::to_string(s.n) +
-                                      " is too small for kernel size " + std::to_string(s.kernel) +
-                                      " (need >= 2K - 1)");
-  s.valid = s.n - s.kernel + 1;
-  s.spectrum_size = s.n * (s.n / 2 + 1);
-  s.tiles_x = (width + s.valid - 1) / s.valid;
-  s.tiles_y = (height + s.valid - 1) / s.valid;
-  s.plan = std::make_unique<FftwPlan2d>(s.n, options.measure_plans);
-  s.spectra = FftwComplex(static_cast<size_t>(s.layers) * 3 * s.spectrum_size);
+  const int n = options.fft_size > 0 ? options.fft_size : AutomaticFftSize(s.kernel);
+  Ensure(n >= 2 * s.kernel - 1, "fft_size " + std::to_string(n) + " is too small for kernel size " +
+                                    std::to_string(s.kernel) + " (need >= 2K - 1)");
+  s.grids.push_back(MakeTileGrid(bank, n, width, height, options.measure_plans));
+  // A doubled tile only pays where the image holds more than one tile of it.
+  if (options.fft_size == 0 && std::max(width, height) > 2 * n - s.kernel + 1)
+    s.grids.push_back(MakeTileGrid(bank, 2 * n, width, height, options.measure_plans));
   s.floors.resize(static_cast<size_t>(s.layers) * 3);
-  FftwReal kernel(static_cast<size_t>(s.n) * s.n);
-  const float scale = 1.0f / (static_cast<float>(s.n) * s.n);
   for (int k = 0; k < s.layers; ++k) {
-    for (int c = 0; c < 3; ++c) {
-      std::fill(kernel.data(), kernel.data() + kernel.size(), 0.0f);
-      for (int row = 0; row < s.kernel; ++row) {
-        for (int col = 0; col < s.kernel; ++col)
-          kernel.data()[row * s.n + col] = bank.At(k, row, col, c);
-      }
-      fftwf_complex* spectrum = s.spectra.data() + static_cast<size_t>(k * 3 + c) * s.spectrum_size;
-      s.plan->Forward(kernel.data(), spectrum);
-      for (int i = 0; i < s.spectrum_size; ++i) {
-        spectrum[i][0] *= scale;
-        spectrum[i][1] *= scale;
-      }
+    for (int c = 0; c < 3; ++c)
       s.floors[k * 3 + c] = static_cast<float>(kEnergyFloor * std::abs(bank.Sum(k, c)));
-    }
   }
 }
 
@@ -343,20 +429,26 @@ int CodedImageSimulator::height() const {
   return impl_->height;
 }
 int CodedImageSimulator::fft_size() const {
-  return impl_->n;
+  return impl_->grids[0].n;
+}
+std::vector<int> CodedImageSimulator::fft_sizes() const {
+  std::vector<int> sizes;
+  for (const TileGrid& g : impl_->grids)
+    sizes.push_back(g.n);
+  return sizes;
 }
 const CodedImageOptions& CodedImageSimulator::options() const {
   return impl_->options;
 }
 
-Image CodedImageSimulator::Simulate(const LayerScene& scene, int num_threads) const {
+Image CodedImageSimulator::Simulate(const LayerScene& scene, int num_threads, int* fft_size) const {
   Image out;
-  SimulateInto(scene, num_threads, &out);
+  SimulateInto(scene, num_threads, &out, fft_size);
   return out;
 }
 
-void CodedImageSimulator::SimulateInto(const LayerScene& scene, int num_threads,
-                                       Image* out_image) const {
+void CodedImageSimulator::SimulateInto(const LayerScene& scene, int num_threads, Image* out_image,
+                                       int* fft_size) const {
   const Impl& s = *impl_;
   Ensure(scene.width() == s.width && scene.height() == s.height,
          "coded image: scene is " + std::to_string(scene.width()) + "x" +
@@ -380,18 +472,20 @@ void CodedImageSimulator::SimulateInto(const LayerScene& scene, int num_threads,
   } else if (s.options.model == CodingModel::kLinear) {
     std::fill(out.pixels.begin(), out.pixels.end(), 0.0f);  // The linear model accumulates.
   }
-  const int tile_count = s.tiles_x * s.tiles_y;
+  const TileGrid& g = ChooseGrid(s, scene);
+  if (fft_size) *fft_size = g.n;
+  const int tile_count = g.TileCount();
   const int threads = std::min(ResolveThreadCount(num_threads), tile_count);
   std::vector<std::unique_ptr<Workspace>> workspaces;
   for (int t = 0; t < threads; ++t)
-    workspaces.push_back(std::make_unique<Workspace>(s.n, s.spectrum_size, s.valid, s.layers));
-  TileRunner runner(s, scene, composite_pixels, &out);
+    workspaces.push_back(std::make_unique<Workspace>(g.n, g.spectrum_size, g.valid, s.layers));
+  TileRunner runner(s, g, scene, composite_pixels, &out);
   ParallelFor(tile_count, threads, [&](int index, int thread) {
-    const int tx = index % s.tiles_x;
-    const int ty = index / s.tiles_x;
-    Tile tile{tx * s.valid, ty * s.valid, 0, 0};
-    tile.w = std::min(s.valid, s.width - tile.x0);
-    tile.h = std::min(s.valid, s.height - tile.y0);
+    const int tx = index % g.tiles_x;
+    const int ty = index / g.tiles_x;
+    Tile tile{tx * g.valid, ty * g.valid, 0, 0};
+    tile.w = std::min(g.valid, s.width - tile.x0);
+    tile.h = std::min(g.valid, s.height - tile.y0);
     runner.Run(tile, workspaces[thread].get());
   });
 }

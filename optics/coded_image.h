@@ -15,12 +15,16 @@
 //   radiance the layered model returns that radiance exactly, whatever the occlusions.
 // Both models use overlap-save FFT convolution on N x N tiles (valid N - K + 1 outputs each);
 // per tile only layers with non-zero masks in the tile's input region (layered) or output
-// region (linear) are transformed. Outside the image, values are zero or mirrored (reflect: the
-// edge pixel is not repeated, ...cba|abc...|cba...).
+// region (linear) are transformed. Small tiles see fewer layers each but spend 2 (K - 1) / N of
+// each side on the overlap, so under automatic sizing each frame counts the transforms it would
+// take with N0 and with 2 N0 tiles and takes the cheaper: N0 for rendered rooms (a tile holds a
+// layer or two), 2 N0 where every tile holds many layers. Outside the image, values are zero or
+// mirrored (reflect: the edge pixel is not repeated, ...cba|abc...|cba...).
 #pragma once
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/enum_names.h"
 #include "core/image.h"
@@ -66,6 +70,12 @@ inline std::string BorderModeName(BorderMode border) {
   return EnumName(kBorderModeNames, border);
 }
 
+// Automatic tile size: a transform of a 2 N0 tile costs this many of an N0 tile (its area,
+// which the log factor of the FFT and the fixed costs per transform about cancel). Measured per
+// transform with the 27-layer 23x23 bank, FFTW_MEASURE, one thread: 8.4 against 33.4 us on
+// rendered rooms, 7.0 against 28.0 us on the random-depth worst case (N0 = 64).
+inline constexpr double kLargerTileCost = 4.0;
+
 // Relative threshold on E_k (see the header comment).
 inline constexpr double kEnergyFloor = 1e-5;
 
@@ -74,8 +84,9 @@ struct CodedImageOptions {
   CodingModel model = CodingModel::kLinear;
   // Values outside the image.
   BorderMode border = BorderMode::kZero;
-  // Tile FFT size N; 0 chooses the smallest power of two >= max(64, 2.5 (K - 1)) (64 for the
-  // 23x23 published bank). Otherwise it must be >= 2 K - 1.
+  // Tile FFT size N; 0 chooses per frame between N0, the smallest power of two
+  // >= max(64, 2.5 (K - 1)) (64 for the 23x23 published bank), and 2 N0 (see the header
+  // comment). Otherwise it must be >= 2 K - 1.
   int fft_size = 0;
   // FFTW_MEASURE planning (about a second more to build, faster frames) instead of ESTIMATE.
   bool measure_plans = false;
@@ -96,15 +107,20 @@ class CodedImageSimulator {
   // The coded RGB image (linear, same size as the scene) of scene, whose layers are the bank's
   // depths (index 0 nearest). num_threads tiles run in parallel (<= 0: all cores). Throws if
   // the scene's size or layer count differ from the simulator's.
-  Image Simulate(const LayerScene& scene, int num_threads) const;
+  // If fft_size is given it receives the tile FFT size the frame was coded with.
+  Image Simulate(const LayerScene& scene, int num_threads, int* fft_size = nullptr) const;
   // As Simulate, into *out, reusing its storage when it is already width x height x 3 (a batch
   // or benchmark loop then allocates nothing frame-sized).
-  void SimulateInto(const LayerScene& scene, int num_threads, Image* out) const;
+  void SimulateInto(const LayerScene& scene, int num_threads, Image* out,
+                    int* fft_size = nullptr) const;
 
   int width() const;
   int height() const;
-  // The tile FFT size N in use.
+  // The tile FFT size N: options.fft_size, or the automatic size for the bank's kernel.
   int fft_size() const;
+  // The sizes a frame may be coded with: fft_size(), and under automatic sizing also 2 N where
+  // the image holds more than one such tile (see the header comment).
+  std::vector<int> fft_sizes() const;
   const CodedImageOptions& options() const;
 
   struct Impl;  // Opaque: plans, spectra (defined in coded_image.cc).
@@ -113,7 +129,7 @@ class CodedImageSimulator {
   std::unique_ptr<Impl> impl_;
 };
 
-// The tile FFT size chosen for kernel size K when options.fft_size is 0.
+// The tile FFT size N0 for kernel size K when options.fft_size is 0 (frames may take 2 N0).
 int AutomaticFftSize(int kernel_size);
 
 }  // namespace codedvo::optics

@@ -16,18 +16,20 @@
 #include "core/progress.h"
 #include "core/run_record.h"
 #include "core/sequence_folder.h"
-#include "core/srgb.h"
 
 namespace codedvo::renderer {
 namespace {
 
 namespace fs = std::filesystem;
 
-Image ToSrgb(const Image& linear, double exposure) {
-  Image out = linear;
-  for (float& v : out.pixels)
-    v = LinearToSrgb(std::clamp(static_cast<float>(v * exposure), 0.0f, 1.0f));
-  return out;
+// rgb/: the radiance x exposure, cropped to the camera, as 8-bit sRGB.
+void WriteRgb(const fs::path& path, const Image& linear, int guard_px, double exposure) {
+  Image exposed = CropBorder(linear, guard_px);
+  for (float& v : exposed.pixels)
+    v = static_cast<float>(v * exposure);
+  ImageWriteOptions options;
+  options.png_srgb = true;
+  WriteImage(path, exposed, options);
 }
 
 std::vector<fs::path> FramePaths(const SequenceFolder& folder, const std::string& stem,
@@ -49,12 +51,14 @@ void WriteFrame(const SequenceFolder& folder, const std::string& stem, const Ren
   if (!ro.layer_depths_m.empty())  // Deep samples near to far (core/deep_layers.h).
     writes.push_back([&] { WriteDeepLayers(folder.Layers(stem), f.layers); });
   const Image depth = CropBorder(f.depth_m, camera.guard_px);
-  writes.push_back([&] { WriteImage(folder.Linear(stem), f.linear); });
+  writes.push_back([&] {
+    ImageWriteOptions half;
+    half.exr_half = true;  // Radiance to 11 significant bits; float only beyond half's range.
+    WriteImage(folder.Linear(stem), f.linear, half);
+  });
   writes.push_back([&] { WriteDepth(folder.DepthExr(stem), depth, 1.0); });
   writes.push_back([&] { WriteDepth(folder.DepthPng(stem), depth, kSequencePngDepthScale); });
-  writes.push_back([&] {
-    WriteImage(folder.Rgb(stem), ToSrgb(CropBorder(f.linear, camera.guard_px), exposure));
-  });
+  writes.push_back([&] { WriteRgb(folder.Rgb(stem), f.linear, camera.guard_px, exposure); });
   ParallelFor(static_cast<int>(writes.size()), ro.threads,
               [&](int index, int) { writes[index](); });
 }

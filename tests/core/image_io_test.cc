@@ -11,6 +11,7 @@
 
 #include "core/depth_io.h"
 #include "core/error.h"
+#include "core/srgb.h"
 #include "tests/core/test_dir.h"
 
 namespace codedvo {
@@ -53,6 +54,51 @@ TEST(ImageIo, Png16AndExrKeepPrecision) {
     EXPECT_NEAR(png.pixels[i], image.pixels[i], 0.5 / 65535.0 + 1e-7);
     EXPECT_FLOAT_EQ(exr.pixels[i], image.pixels[i]);
   }
+}
+
+// png_srgb encodes linear values with the sRGB curve before rounding, at 8 and 16 bits; a
+// plain PNG write stores the values as code values.
+TEST(ImageIo, PngSrgbEncodesLinearValues) {
+  testing::TempDir dir;
+  Image image(4, 1, 1);
+  image.pixels = {0.0f, 0.18f, 0.5f, 2.0f};
+  ImageWriteOptions srgb;
+  srgb.png_srgb = true;
+  WriteImage(dir / "s8.png", image, srgb);
+  srgb.png_bits = 16;
+  WriteImage(dir / "s16.png", image, srgb);
+  WriteImage(dir / "plain.png", image);
+  const Image s8 = ReadImage(dir / "s8.png");
+  const Image s16 = ReadImage(dir / "s16.png");
+  const Image plain = ReadImage(dir / "plain.png");
+  const float expected8[] = {0.0f, 118.0f, 188.0f, 255.0f};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_FLOAT_EQ(s8.pixels[i] * 255.0f, expected8[i]) << i;
+    const float v = std::min(image.pixels[i], 1.0f);
+    EXPECT_NEAR(s16.pixels[i], LinearToSrgb(v), 0.5 / 65535 + 1e-7) << i;
+    EXPECT_NEAR(plain.pixels[i], v, 0.5 / 255 + 1e-7) << i;
+  }
+}
+
+// exr_half writes HALF channels (11 significant bits) unless a value is beyond half's range.
+TEST(ImageIo, ExrHalfWhereValuesFit) {
+  testing::TempDir dir;
+  Image image(2, 1, 3);
+  image.pixels = {0.1f, 1.0f / 3.0f, 2.5f, 100.0f, 0.0f, 60000.0f};
+  ImageWriteOptions half;
+  half.exr_half = true;
+  WriteImage(dir / "h.exr", image, half);
+  ImageFileInfo info;
+  const Image back = ReadImage(dir / "h.exr", &info);
+  EXPECT_EQ(info.bits_per_channel, 16);
+  EXPECT_TRUE(info.floating_point);
+  for (size_t i = 0; i < image.pixels.size(); ++i)
+    EXPECT_NEAR(back.pixels[i], image.pixels[i], image.pixels[i] / 2048.0f) << i;
+  EXPECT_NE(back.pixels[1], image.pixels[1]);  // Rounded to half: 1/3 is not exact.
+  image.pixels[5] = 70000.0f;                  // Beyond half: the file stays float.
+  WriteImage(dir / "f.exr", image, half);
+  EXPECT_EQ(ReadImage(dir / "f.exr", &info).pixels, image.pixels);
+  EXPECT_EQ(info.bits_per_channel, 32);
 }
 
 TEST(ImageIo, ReadImageSizeReadsTheHeader) {

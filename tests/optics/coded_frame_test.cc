@@ -86,8 +86,8 @@ TEST(CodeFrame, MismatchedSizesNameTheFile) {
 }
 
 // linear/NNNNNN.exr (HDR, padded by the guard band): the linear model codes it cropped to the
-// depth's size, scales by the exposure and clips only in the 8-bit output; the layered model
-// and a frame without linear/ keep rgb/.
+// depth's size, scales by the exposure and clips only in the 8-bit output. The layered model
+// codes it too when the frame has no layers/; a frame without linear/ keeps rgb/.
 TEST(CodeFrame, LinearModelCodesHdrRadianceTimesExposure) {
   testing::TempDir dir;
   const int g = 2;
@@ -111,7 +111,18 @@ TEST(CodeFrame, LinearModelCodesHdrRadianceTimesExposure) {
   EXPECT_NEAR(coded.At(6, 1, 0), 0.5 * (6.0 * (1 - kStay) + 0.1 * kStay), 1e-5);
   EXPECT_NEAR(coded.At(2, 2, 1), 0.5 * 0.1, 1e-6);
   options.simulation.model = CodingModel::kLayered;
+  EXPECT_EQ(ChooseFrameInput(files, options), FrameInput::kLinear);
+  const CodedImageSimulator layered_sim(bank, 8, 4, options.simulation);
+  CodeFrame(layered_sim, bank, files, options, dir / "l.exr", 1);
+  // A lone bright pixel in front of the same-layer background: the layered model blurs it as
+  // the linear one does, unclipped.
+  EXPECT_NEAR(ReadImage(dir / "l.exr").At(5, 1, 0), coded.At(5, 1, 0), 1e-5);
+  files.layers = dir / "layers.exr";
+  EXPECT_EQ(ChooseFrameInput(files, options), FrameInput::kLayers);
+  files.layers.clear();
+  files.linear.clear();
   EXPECT_EQ(ChooseFrameInput(files, options), FrameInput::kRgb);
+  files.linear = dir / "linear.exr";
   // A radiance image that is not the depth size plus the guard band names the file.
   files.guard_px = 1;
   options.simulation.model = CodingModel::kLinear;

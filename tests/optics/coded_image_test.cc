@@ -91,6 +91,37 @@ TEST(CodedImage, OcclusionEdgeMatchesTheDirectModels) {
   EXPECT_GT(std::fabs(layered.At(22, 5, 0) - linear.At(22, 5, 0) / bank.Sum(2, 0)), 1e-3);
 }
 
+// Automatic tile size: each frame takes N0 = 64 or 128 by its estimated transforms (a 128
+// transform costs 4 of 64). Blocks of 30 px hold few layers per 64 tile and more per 128 tile:
+// N0 wins. Random per-pixel layers put every layer in every tile: 128 wins. Either way the
+// image is exactly what a simulator fixed to that size gives.
+TEST(CodedImage, AutomaticTileSizeFollowsTheLayersPerTile) {
+  const PsfBank bank = AsymmetricBank(27, 23);
+  const Image rgb = Texture(300, 220, 3);
+  const LayerScene blocks = LabelScene(
+      rgb, [](int x, int y) { return (x / 30 + 3 * (y / 30)) % 27; }, 27);
+  const LayerScene random = LabelScene(
+      rgb, [](int x, int y) { return static_cast<int>((x * 7919u + y * 104729u) % 27u); }, 27);
+  for (CodingModel model : {CodingModel::kLinear, CodingModel::kLayered}) {
+    const CodedImageSimulator automatic(bank, 300, 220, Options(model));
+    EXPECT_EQ(automatic.fft_sizes(), (std::vector<int>{64, 128}));
+    for (const auto& [scene, expected] : {std::pair{&blocks, 64}, std::pair{&random, 128}}) {
+      int used = 0;
+      const Image out = automatic.Simulate(*scene, 2, &used);
+      EXPECT_EQ(used, expected) << CodingModelName(model);
+      const CodedImageSimulator fixed(bank, 300, 220, Options(model, BorderMode::kZero, used));
+      EXPECT_EQ(out.pixels, fixed.Simulate(*scene, 2).pixels) << CodingModelName(model);
+    }
+  }
+  // A fixed size, or an image a 128 tile covers, has one tiling.
+  EXPECT_EQ(
+      CodedImageSimulator(bank, 300, 220, Options(CodingModel::kLinear, BorderMode::kZero, 64))
+          .fft_sizes(),
+      (std::vector<int>{64}));
+  EXPECT_EQ(CodedImageSimulator(bank, 100, 80, Options(CodingModel::kLinear)).fft_sizes(),
+            (std::vector<int>{64}));
+}
+
 // The layered model's normalisation: a uniform radiance stays exactly that radiance, whatever
 // the occlusions and PSF sums, up to the image border (zero border included). So no energy is
 // lost to the E_k guard.
