@@ -35,21 +35,53 @@ void CheckDepthSamples(const std::vector<double>& depths_m, const std::string& n
   }
 }
 
-int NearestLayerInInverseDepth(double depth_m, const std::vector<double>& depths_m) {
-  // Inverse depth decreases with the index: binary search for the first boundary at or below w.
-  const double w = 1.0 / depth_m;
+namespace {
+
+// The midpoint of the inverse depths of samples j and j + 1.
+double Boundary(const std::vector<double>& depths_m, size_t j) {
+  return 0.5 * (1.0 / depths_m[j] + 1.0 / depths_m[j + 1]);
+}
+
+// Inverse depth decreases with the index: binary search for the first boundary at or below w.
+template <typename BoundaryAt>
+int FirstBoundaryAtOrBelow(double w, int last, const BoundaryAt& boundary) {
   int lo = 0;
-  int hi = static_cast<int>(depths_m.size()) - 1;
+  int hi = last;
   while (lo < hi) {
     const int mid = (lo + hi) / 2;
-    const double boundary = 0.5 * (1.0 / depths_m[mid] + 1.0 / depths_m[mid + 1]);
-    if (w >= boundary) {
+    if (w >= boundary(mid)) {
       hi = mid;
     } else {
       lo = mid + 1;
     }
   }
   return lo;
+}
+
+}  // namespace
+
+int NearestLayerInInverseDepth(double depth_m, const std::vector<double>& depths_m) {
+  return FirstBoundaryAtOrBelow(1.0 / depth_m, static_cast<int>(depths_m.size()) - 1,
+                                [&](int j) { return Boundary(depths_m, j); });
+}
+
+InverseDepthLayers::InverseDepthLayers(const std::vector<double>& depths_m) {
+  for (size_t j = 0; j + 1 < depths_m.size(); ++j)
+    boundaries_.push_back(Boundary(depths_m, j));
+}
+
+int InverseDepthLayers::Nearest(double depth_m) const {
+  const double w = 1.0 / depth_m;
+  const int count = static_cast<int>(boundaries_.size());
+  if (count > kCountedBoundaries)
+    return FirstBoundaryAtOrBelow(w, count, [&](int j) { return boundaries_[j]; });
+  // The boundaries decrease, so the first one at or below w is preceded by exactly those above
+  // it: counting them takes no branch (a binary search mispredicts on every level for noisy
+  // depth).
+  int above = 0;
+  for (int j = 0; j < count; ++j)
+    above += boundaries_[j] > w;
+  return above;
 }
 
 }  // namespace codedvo

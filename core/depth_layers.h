@@ -28,4 +28,19 @@ void CheckDepthSamples(const std::vector<double>& depths_m, const std::string& n
 // depth); depths beyond either end map to that end.
 int NearestLayerInInverseDepth(double depth_m, const std::vector<double>& depths_m);
 
+// NearestLayerInInverseDepth for many depths against one set of samples: the boundaries are
+// computed once (the same expressions, so the same answers) instead of per call.
+class InverseDepthLayers {
+ public:
+  // depths_m: strictly increasing (the caller checks it, e.g. with CheckDepthSamples).
+  explicit InverseDepthLayers(const std::vector<double>& depths_m);
+
+  // As NearestLayerInInverseDepth(depth_m, depths_m).
+  int Nearest(double depth_m) const;
+
+ private:
+  static constexpr int kCountedBoundaries = 64;  // Up to this many: counted, not searched.
+  std::vector<double> boundaries_;               // Inverse depth between samples j and j + 1.
+};
+
 }  // namespace codedvo

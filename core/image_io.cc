@@ -55,6 +55,19 @@ Image ReadNpyImage(const std::filesystem::path& path, ImageFileInfo* info) {
   return image;
 }
 
+// Reads an 8/16-bit image's code values natively and stores code / (2^bits - 1): one
+// conversion, ours, so that a code always gives the same float (SrgbToLinearTable relies on it).
+template <typename T>
+bool ReadCodes(OIIO::ImageInput* input, Image* image) {
+  std::vector<T> codes(image->pixels.size());
+  const OIIO::TypeDesc type = sizeof(T) == 1 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
+  if (!input->read_image(0, 0, 0, image->channels, type, codes.data())) return false;
+  const float scale = sizeof(T) == 1 ? 255.0f : 65535.0f;
+  for (size_t i = 0; i < codes.size(); ++i)
+    image->pixels[i] = static_cast<float>(codes[i]) / scale;
+  return true;
+}
+
 Image ReadOiioImage(const std::filesystem::path& path, ImageFileInfo* info) {
   if (!std::filesystem::exists(path)) ThrowFileError(path, "file not found");
   OIIO::ImageSpec config;
@@ -63,9 +76,15 @@ Image ReadOiioImage(const std::filesystem::path& path, ImageFileInfo* info) {
   if (!input) ThrowFileError(path, "cannot read image: " + OIIO::geterror());
   const OIIO::ImageSpec& spec = input->spec();
   Image image(spec.width, spec.height, spec.nchannels);
-  if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) {
-    ThrowFileError(path, "corrupt or truncated image: " + input->geterror());
+  bool read = false;
+  if (spec.format == OIIO::TypeDesc::UINT8) {
+    read = ReadCodes<uint8_t>(input.get(), &image);
+  } else if (spec.format == OIIO::TypeDesc::UINT16) {
+    read = ReadCodes<uint16_t>(input.get(), &image);
+  } else {
+    read = input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data());
   }
+  if (!read) ThrowFileError(path, "corrupt or truncated image: " + input->geterror());
   if (info) {
     info->bits_per_channel = static_cast<int>(spec.format.size() * 8);
     info->floating_point = spec.format.basetype == OIIO::TypeDesc::FLOAT ||

@@ -19,8 +19,9 @@ struct ImageFileInfo {
   std::vector<std::string> channel_names;  // As stored (EXR), or R, G, B, A / Y.
 };
 
-// Reads an image by extension (.png, .exr, .npy). Throws naming the file if it is missing,
-// corrupt or of another format.
+// Reads an image by extension (.png, .exr, .npy). 8/16-bit files give code / 255 (/ 65535) as
+// a float division, the same float for the same code in every file. Throws naming the file if
+// it is missing, corrupt or of another format.
 Image ReadImage(const std::filesystem::path& path, ImageFileInfo* info = nullptr);
 
 // Width and height of an image file (.png, .exr: header only; .npy: the whole array). Throws as

@@ -124,12 +124,18 @@ Image ReadLinearRgb(const std::filesystem::path& path, Colorspace colorspace, bo
   }
   Image rgb(raw.width, raw.height, 3);
   const bool decode = !info.floating_point && colorspace == Colorspace::kSrgb;
+  // Integer files hold code / max exactly (ReadImage), so a table per code gives SrgbToLinear's
+  // value without a pow per sample.
+  const float max_code = decode ? static_cast<float>((1 << info.bits_per_channel) - 1) : 0.0f;
+  std::vector<float> table(decode ? static_cast<size_t>(max_code) + 1 : 0);
+  for (size_t code = 0; code < table.size(); ++code)
+    table[code] = SrgbToLinear(static_cast<float>(code) / max_code);
   size_t bad = 0;
   for (size_t p = 0; p < rgb.PixelCount(); ++p) {
     for (int c = 0; c < 3; ++c) {
       const float v = raw.pixels[p * raw.channels + c];
       if (!std::isfinite(v)) ++bad;
-      rgb.pixels[p * 3 + c] = decode ? SrgbToLinear(v) : v;
+      rgb.pixels[p * 3 + c] = decode ? table[std::lround(v * max_code)] : v;
     }
   }
   if (bad) ThrowFileError(path, std::to_string(bad) + " colour values are NaN or infinite");

@@ -14,6 +14,7 @@ std::vector<uint16_t> AssignLayers(const Image& depth_m, const std::vector<doubl
   std::vector<uint16_t> labels(depth_m.PixelCount());
   const uint16_t far = static_cast<uint16_t>(depths_m.size() - 1);
   size_t invalid = 0;
+  const InverseDepthLayers layers(depths_m);
   for (size_t p = 0; p < labels.size(); ++p) {
     const float d = depth_m.pixels[p];
     if (!std::isfinite(d) || d <= 0) {
@@ -21,7 +22,7 @@ std::vector<uint16_t> AssignLayers(const Image& depth_m, const std::vector<doubl
       labels[p] = policy == InvalidDepthPolicy::kNear ? 0 : far;
       continue;
     }
-    labels[p] = static_cast<uint16_t>(NearestLayerInInverseDepth(d, depths_m));
+    labels[p] = static_cast<uint16_t>(layers.Nearest(d));
   }
   if (invalid > 0 && policy == InvalidDepthPolicy::kError) {
     throw Error(context + ": " + std::to_string(invalid) + " of " + std::to_string(labels.size()) +
@@ -35,8 +36,10 @@ LayerScene LayerScene::FromLabels(Image radiance, std::vector<uint16_t> labels, 
   Ensure(radiance.channels == 3, "layer scene: radiance must have 3 channels");
   Ensure(labels.size() == radiance.PixelCount(), "layer scene: labels and image sizes differ");
   Ensure(layer_count >= 1 && layer_count <= 65535, "layer scene: bad layer count");
-  for (uint16_t label : labels)
-    Ensure(label < layer_count, "layer scene: label " + std::to_string(label) + " out of range");
+  for (uint16_t label : labels) {  // The message only on failure: this runs per pixel.
+    if (label >= layer_count)
+      throw Error("layer scene: label " + std::to_string(label) + " out of range");
+  }
   LayerScene scene;
   scene.width_ = radiance.width;
   scene.height_ = radiance.height;
@@ -56,7 +59,7 @@ LayerScene LayerScene::FromSamples(int width, int height, int layer_count,
   Ensure(coverage.size() == n && contribution.size() == 3 * n,
          "layer scene: per-sample arrays have different lengths");
   for (size_t p = 0; p < pixels; ++p) {
-    Ensure(offsets[p] <= offsets[p + 1], "layer scene: sample offsets decrease");
+    if (offsets[p] > offsets[p + 1]) throw Error("layer scene: sample offsets decrease");
     for (uint32_t s = offsets[p]; s < offsets[p + 1]; ++s) {
       const bool ok = layers[s] < static_cast<uint32_t>(layer_count) &&
                       (s == offsets[p] || layers[s] > layers[s - 1]) && coverage[s] > 0.0f &&

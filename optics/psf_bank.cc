@@ -29,9 +29,9 @@ void PsfBank::Check(const std::string& context) const {
   const size_t expected = depths_m.size() * kernel_size * kernel_size * 3;
   Ensure(values.size() == expected, context + ": PSF bank has " + std::to_string(values.size()) +
                                         " values, expected " + std::to_string(expected));
-  for (size_t i = 0; i < values.size(); ++i) {
-    Ensure(std::isfinite(values[i]),
-           context + ": PSF bank value " + std::to_string(i) + " is not finite");
+  for (size_t i = 0; i < values.size(); ++i) {  // The message only on failure.
+    if (!std::isfinite(values[i]))
+      throw Error(context + ": PSF bank value " + std::to_string(i) + " is not finite");
   }
 }
 

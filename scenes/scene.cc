@@ -57,13 +57,16 @@ void Scene::Check() const {
   Ensure(tangents.size() == tangent_signs.size() &&
              (tangents.empty() || tangents.size() == positions.size()),
          where + "tangents must be absent or one (with its sign) per position");
-  for (const Vec3f& p : positions)
-    Ensure(Finite(p), where + "a vertex position is not finite");
+  // Per vertex and triangle: the messages are built only on failure.
+  for (const Vec3f& p : positions) {
+    if (!Finite(p)) throw Error(where + "a vertex position is not finite");
+  }
   for (const Triangle& t : triangles) {
-    for (uint32_t v : t.v)
-      Ensure(v < positions.size(), where + "a triangle index is out of range");
-    Ensure(t.material >= 0 && t.material < static_cast<int>(materials.size()),
-           where + "a triangle's material is out of range");
+    for (uint32_t v : t.v) {
+      if (v >= positions.size()) throw Error(where + "a triangle index is out of range");
+    }
+    if (t.material < 0 || t.material >= static_cast<int>(materials.size()))
+      throw Error(where + "a triangle's material is out of range");
   }
   const auto check_ref = [&](const TextureRef& ref, const Material& m) {
     Ensure(ref.texture < static_cast<int>(textures.size()),

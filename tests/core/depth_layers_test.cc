@@ -57,3 +57,34 @@ TEST(DepthLayers, CheckDepthSamplesNamesTheProblem) {
 
 }  // namespace
 }  // namespace codedvo
+
+namespace codedvo {
+namespace {
+
+// The precomputed boundaries give NearestLayerInInverseDepth's answer everywhere, ties
+// (depths exactly on a boundary) and both ends included.
+TEST(DepthLayers, InverseDepthLayersAgreesWithTheOneRule) {
+  const std::vector<double> depths = LinspaceDepthsM(0.5, 6.0, 27);
+  const InverseDepthLayers layers(depths);
+  std::vector<double> probes = {0.01, 0.5, 6.0, 100.0};
+  for (int i = 0; i < 20000; ++i)
+    probes.push_back(0.3 + 7.0 * i / 20000.0);
+  for (size_t j = 0; j + 1 < depths.size(); ++j)  // Exactly on each boundary.
+    probes.push_back(1.0 / (0.5 * (1.0 / depths[j] + 1.0 / depths[j + 1])));
+  int mismatches = 0;
+  for (double d : probes)
+    mismatches += layers.Nearest(d) != NearestLayerInInverseDepth(d, depths);
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(layers.Nearest(0.01), 0);
+  EXPECT_EQ(layers.Nearest(100.0), 26);
+  EXPECT_EQ(InverseDepthLayers({2.0}).Nearest(0.1), 0);
+  // Past 64 boundaries it searches instead of counting: the same answers.
+  const std::vector<double> many = LinspaceDepthsM(0.25, 10.0, 200);
+  const InverseDepthLayers searched(many);
+  for (double d : probes)
+    mismatches += searched.Nearest(d) != NearestLayerInInverseDepth(d, many);
+  EXPECT_EQ(mismatches, 0);
+}
+
+}  // namespace
+}  // namespace codedvo
