@@ -11,8 +11,8 @@
 namespace codedvo::apps {
 
 struct FieldFlag {
-  const char* field;  // As library messages name it, e.g. "max_diff_s" or "noise.model".
-  const char* flag;   // The flag that sets it, e.g. "--max-diff".
+  std::string field;  // As library messages name it, e.g. "max_diff_s" or "noise.model".
+  std::string flag;   // The flag that sets it, e.g. "--max-diff".
 };
 using FieldFlags = std::vector<FieldFlag>;
 

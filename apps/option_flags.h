@@ -1,18 +1,18 @@
 // CLI flags from an OptionTable (core/option_table.h): one flag per field, with the field's
 // help, its allowed values and its default (from a default-constructed Options, in the flag's
-// unit). Values given on the command line are applied on top of whatever the options hold
-// already, so the precedence is defaults < config file < flags.
+// unit; a bool field is a flag that sets it, without a default). Values given on the command line
+// are applied on top of whatever the options hold already, so the precedence is defaults < config
+// file < flags.
 #pragma once
 
 #include <CLI/CLI.hpp>
 
-#include <cmath>
 #include <deque>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "apps/flag_names.h"
 #include "core/error.h"
 #include "core/option_table.h"
 
@@ -32,7 +32,7 @@ class OptionFlags {
       if (skip.count(field.key)) continue;
       bound_.push_back({&field, nullptr, {}});
       Bound& b = bound_.back();
-      b.option = Register(command, field, DefaultText(field, defaults), &b.values);
+      b.option = Register(command, field, field.FlagDefault(defaults), &b.values);
     }
   }
 
@@ -41,6 +41,21 @@ class OptionFlags {
     for (const Bound& b : bound_)
       if (b.field->key == key) return b.option->count() > 0;
     return false;
+  }
+
+  // {field key, "--flag"} of every bound field, for NamingFlags (apps/flag_names.h).
+  FieldFlags Fields() const {
+    FieldFlags fields;
+    for (const Bound& b : bound_)
+      fields.push_back({b.field->key, "--" + b.field->FlagName()});
+    return fields;
+  }
+
+  // Documents text as the default of the field with this key instead of the table's (a default
+  // the command works out, e.g. from the input); the key must be bound.
+  void DocumentDefault(const std::string& key, const std::string& text) {
+    for (const Bound& b : bound_)
+      if (b.field->key == key) b.option->description(b.field->help + " [default: " + text + "]");
   }
 
   // Sets every field whose flag was given on *options. Throws codedvo::Error naming the flag
@@ -69,11 +84,12 @@ class OptionFlags {
   static CLI::Option* Register(CLI::App* command, const Field& field, const std::string& def,
                                std::vector<std::string>* values) {
     const std::string name = "--" + field.FlagName();
+    if (field.kind == OptionKind::kBool) return command->add_flag(name, field.help);  // Off.
     const std::string help = field.help + (def.empty() ? "" : " [default: " + def + "]");
-    if (field.kind == OptionKind::kBool) return command->add_flag(name, help);
     CLI::Option* option = command->add_option(name, *values, help);
-    const bool list =
-        field.kind == OptionKind::kNumberList || field.kind == OptionKind::kIntegerList;
+    const bool list = field.kind == OptionKind::kNumberList ||
+                      field.kind == OptionKind::kIntegerList ||
+                      field.kind == OptionKind::kStringList;
     if (!list) {
       option->expected(1);
     } else if (field.list_size > 0) {
@@ -87,31 +103,6 @@ class OptionFlags {
     if (field.kind == OptionKind::kInteger || field.kind == OptionKind::kIntegerList)
       option->check(CLI::TypeValidator<long long>());
     return option;
-  }
-
-  // The field's default as the flag spells it (scaled to the flag's unit).
-  static std::string DefaultText(const Field& field, const Options& defaults) {
-    const nlohmann::json value = field.get(defaults);
-    std::ostringstream text;
-    auto put = [&](const nlohmann::json& v) {
-      if (v.is_number_float()) {
-        text << v.get<double>() / field.flag.scale;
-      } else if (v.is_string()) {
-        text << v.get<std::string>();
-      } else {
-        text << v.dump();
-      }
-    };
-    if (value.is_array()) {
-      if (value.empty()) return "none";
-      for (size_t i = 0; i < value.size(); ++i) {
-        if (i) text << ' ';
-        put(value[i]);
-      }
-    } else {
-      put(value);
-    }
-    return text.str();
   }
 
   // The flag's text as the field's JSON value, in the field's unit.
@@ -136,6 +127,8 @@ class OptionFlags {
           list.push_back(std::stoll(v));
         return list;
       }
+      case OptionKind::kStringList:
+        return values;
       default:
         return values.at(0);
     }

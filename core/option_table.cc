@@ -1,5 +1,7 @@
 #include "core/option_table.h"
 
+#include <sstream>
+
 #include "core/error.h"
 
 namespace codedvo::option_table_internal {
@@ -64,6 +66,29 @@ std::string DefaultFlagName(const std::string& key) {
   for (char& c : name)
     if (c == '_') c = '-';
   return name;
+}
+
+std::string FlagText(const nlohmann::json& value, double scale) {
+  std::ostringstream text;
+  auto put = [&](const nlohmann::json& v) {
+    if (v.is_number_float()) {
+      text << v.get<double>() / scale;
+    } else if (v.is_string()) {
+      text << v.get<std::string>();
+    } else {
+      text << v.dump();
+    }
+  };
+  if (!value.is_array()) {
+    put(value);
+    return text.str();
+  }
+  if (value.empty()) return "none";
+  for (size_t i = 0; i < value.size(); ++i) {
+    if (i) text << ' ';
+    put(value[i]);
+  }
+  return text.str();
 }
 
 void RethrowForKey(const std::string& context, const std::string& key) {

@@ -27,7 +27,16 @@ struct FlagSpec {
 };
 
 // The JSON type of a field, which the CLI binder parses flag text into.
-enum class OptionKind { kNumber, kInteger, kBool, kString, kNumberList, kIntegerList, kChoice };
+enum class OptionKind {
+  kNumber,
+  kInteger,
+  kBool,
+  kString,
+  kNumberList,
+  kIntegerList,
+  kStringList,
+  kChoice
+};
 
 template <typename Options>
 class OptionTable {
@@ -44,10 +53,13 @@ class OptionTable {
 
     // The flag's name without "--".
     std::string FlagName() const;
+    // The field's value in defaults as the flag documents it: in the flag's unit, a list as
+    // its items separated by spaces ("none" if empty), "" for an empty string.
+    std::string FlagDefault(const Options& defaults) const;
   };
 
-  // A field of Options (double, int, uint64_t, bool, std::string, or a vector / array of
-  // double or int).
+  // A field of Options (double, int, uint64_t, bool, std::string, a vector / array of double or
+  // int, or a vector of std::string).
   template <typename T>
   OptionTable& Add(std::string key, T Options::*member, std::string help, FlagSpec flag = {}) {
     return AddAt<T>(
@@ -102,6 +114,28 @@ class OptionTable {
         std::move(flag));
   }
 
+  // Every field of inner, reached through access (Options -> Inner&), with prefix in front of
+  // its key: one binding of a nested options struct serves every struct that holds it.
+  template <typename Inner, typename Access>
+  OptionTable& Include(const OptionTable<Inner>& inner, Access access,
+                       const std::string& prefix = "") {
+    for (const auto& in : inner.fields()) {
+      Field field = Base(prefix + in.key, in.help, in.flag);
+      field.kind = in.kind;
+      field.list_size = in.list_size;
+      field.choices = in.choices;
+      field.set = [access, set = in.set](const nlohmann::json& value, Options* o) {
+        set(value, &access(*o));
+      };
+      field.get = [access, get = in.get](const Options& o) {
+        Options copy = o;
+        return get(access(copy));
+      };
+      fields_.push_back(std::move(field));
+    }
+    return *this;
+  }
+
   const std::vector<Field>& fields() const { return fields_; }
 
   // Every field, nested by key path.
@@ -139,6 +173,9 @@ void RejectUnknownKeys(const nlohmann::json& object, const std::vector<std::stri
                        const std::string& context);
 // The key's last part with '_' replaced by '-'.
 std::string DefaultFlagName(const std::string& key);
+// value as a flag documents it (numbers divided by scale, lists space-separated, "none" if
+// empty).
+std::string FlagText(const nlohmann::json& value, double scale);
 // Rethrows the exception in flight as codedvo::Error naming context and key.
 [[noreturn]] void RethrowForKey(const std::string& context, const std::string& key);
 }  // namespace option_table_internal
@@ -146,6 +183,11 @@ std::string DefaultFlagName(const std::string& key);
 template <typename Options>
 std::string OptionTable<Options>::Field::FlagName() const {
   return flag.name.empty() ? option_table_internal::DefaultFlagName(key) : flag.name;
+}
+
+template <typename Options>
+std::string OptionTable<Options>::Field::FlagDefault(const Options& defaults) const {
+  return option_table_internal::FlagText(get(defaults), flag.scale);
 }
 
 template <typename Options>
@@ -164,6 +206,8 @@ OptionKind OptionTable<Options>::KindOf(size_t* list_size) {
     return OptionKind::kNumberList;
   } else if constexpr (std::is_same_v<T, std::vector<int>>) {
     return OptionKind::kIntegerList;
+  } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+    return OptionKind::kStringList;
   } else {
     *list_size = std::tuple_size<T>::value;
     return std::is_floating_point_v<typename T::value_type> ? OptionKind::kNumberList

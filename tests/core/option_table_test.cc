@@ -102,5 +102,49 @@ TEST(OptionTable, FieldsCarryTheirFlagAndKind) {
   EXPECT_EQ(t.fields()[6].FlagName(), "seed");
 }
 
+struct Outer {
+  Toy toy;
+  std::vector<std::string> names = {"a", "b"};
+};
+
+// Include binds a nested struct's table once for every struct that holds it; string lists are
+// fields too.
+TEST(OptionTable, IncludesANestedTableAndStringLists) {
+  OptionTable<Outer> t;
+  t.Include(
+      Table(), [](Outer& o) -> Toy& { return o.toy; }, "toy.");
+  t.Add("names", &Outer::names, "names");
+  ASSERT_EQ(t.fields().size(), 8u);
+  EXPECT_EQ(t.fields()[0].key, "toy.length_m");
+  EXPECT_EQ(t.fields()[0].FlagName(), "length-mm");
+  EXPECT_EQ(t.fields()[6].FlagName(), "seed");
+  EXPECT_EQ(t.fields()[7].kind, OptionKind::kStringList);
+  Outer outer;
+  outer.toy.inner.seed = 5;
+  outer.names = {"c"};
+  const nlohmann::json json = t.ToJson(outer);
+  EXPECT_EQ(json["toy"]["inner"]["seed"], 5);
+  EXPECT_EQ(json["names"], nlohmann::json({"c"}));
+  Outer back;
+  t.ReadJson(json, "outer.json", &back);
+  EXPECT_EQ(back.toy.inner.seed, 5u);
+  EXPECT_EQ(back.names, (std::vector<std::string>{"c"}));
+  EXPECT_EQ(testing::ErrorOf([&] {
+              t.ReadJson({{"toy", {{"cuont", 1}}}}, "outer.json", &back);
+            }),
+            "outer.json: unknown key 'toy.cuont'");
+}
+
+// Flags document defaults in their unit: scaled numbers, lists space-separated, "none" if empty.
+TEST(OptionTable, FlagDefaultsAreInTheFlagsUnit) {
+  const OptionTable<Toy> t = Table();
+  const Toy toy;
+  EXPECT_EQ(t.fields()[0].FlagDefault(toy), "50");
+  EXPECT_EQ(t.fields()[1].FlagDefault(toy), "3");
+  EXPECT_EQ(t.fields()[2].FlagDefault(toy), "1e-09 2e-09");
+  EXPECT_EQ(t.fields()[3].FlagDefault(toy), "none");
+  EXPECT_EQ(t.fields()[4].FlagDefault(toy), "fast");
+}
+
 }  // namespace
 }  // namespace codedvo
