@@ -16,6 +16,20 @@ void PinholeCamera::Check() const {
   Ensure(guard_px >= 0 && guard_px <= 1024, "camera: guard_px must be in [0, 1024]");
 }
 
+OptionTable<PinholeCamera> PinholeCamera::Table() {
+  using O = PinholeCamera;
+  OptionTable<O> t;
+  t.Add("width", &O::width, "Image width W, pixels (without the guard band)");
+  t.Add("height", &O::height, "Image height H, pixels (without the guard band)");
+  t.Add("fx", &O::fx, "Focal length along x, pixels");
+  t.Add("fy", &O::fy, "Focal length along y, pixels");
+  t.Add("cx", &O::cx, "Principal point x, pixels (pixel centres at integers)");
+  t.Add("cy", &O::cy, "Principal point y, pixels");
+  t.Add("guard_px", &O::guard_px,
+        "Guard band rendered on every side, pixels (linear/ and layers/ keep it)", {"guard"});
+  return t;
+}
+
 CameraIntrinsics PinholeCamera::Intrinsics() const {
   return {width, height, fx, fy, cx, cy, guard_px};
 }

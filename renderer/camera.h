@@ -7,6 +7,7 @@
 // (cx + g, cy + g); the optics crops it away after coding so that blur at the borders is real.
 #pragma once
 
+#include "core/option_table.h"
 #include "core/sequence_folder.h"
 
 namespace codedvo::renderer {
@@ -22,6 +23,9 @@ struct PinholeCamera {
 
   // Throws codedvo::Error naming the first field out of range.
   void Check() const;
+  // Every field, one line each: JSON keys as camera.json's intrinsics, help and flags
+  // (core/option_table.h).
+  static OptionTable<PinholeCamera> Table();
   // Size of the rendered image, guard band included.
   int RenderWidth() const { return width + 2 * guard_px; }
   int RenderHeight() const { return height + 2 * guard_px; }

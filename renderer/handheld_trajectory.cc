@@ -483,6 +483,39 @@ void HandheldOptions::Check() const {
   Ensure(attempts >= 1, "trajectory: attempts must be at least 1");
 }
 
+OptionTable<HandheldOptions> HandheldOptions::Table() {
+  using O = HandheldOptions;
+  OptionTable<O> t;
+  t.Add("frames", &O::frames, "builtin:handheld poses to generate");
+  t.Add("fps", &O::fps, "builtin:handheld frame rate, frames per second");
+  t.Add("start_s", &O::start_s, "builtin:handheld timestamp of the first pose, seconds");
+  t.Add("seed", &O::seed, "builtin:handheld seed of waypoints, targets, wander and jitter",
+        {"trajectory-seed"});
+  t.Add("speed_mps", &O::speed_mps, "builtin:handheld walking speed, metres per second");
+  t.Add("clearance_m", &O::clearance_m, "builtin:handheld distance kept from geometry, metres");
+  t.Add("height_min_m", &O::height_min_m,
+        "builtin:handheld lowest camera height above the floor, metres");
+  t.Add("height_max_m", &O::height_max_m,
+        "builtin:handheld highest camera height above the floor, metres");
+  t.Add("target_min_m", &O::target_min_m,
+        "builtin:handheld nearest look-at target distance, metres");
+  t.Add("hold_min_s", &O::hold_min_s, "builtin:handheld shortest look at a target, seconds");
+  t.Add("hold_max_s", &O::hold_max_s, "builtin:handheld longest look at a target, seconds");
+  t.Add("turn_rate_dps", &O::turn_rate_dps,
+        "builtin:handheld mean turn speed to the next target, degrees per second");
+  t.Add("pitch_min_deg", &O::pitch_min_deg,
+        "builtin:handheld lowest camera pitch, degrees (negative looks down)");
+  t.Add("pitch_max_deg", &O::pitch_max_deg, "builtin:handheld highest camera pitch, degrees");
+  t.Add("view_fov_deg", &O::view_fov_deg,
+        "builtin:handheld horizontal field of view views are scored with, degrees");
+  t.Add("gaze_deg", &O::gaze_deg, "builtin:handheld amplitude of the gaze wander, degrees");
+  t.Add("roll_deg", &O::roll_deg, "builtin:handheld amplitude of the roll wander, degrees");
+  t.Add("jitter_deg", &O::jitter_deg, "builtin:handheld amplitude of the rotation jitter, degrees");
+  t.Add("attempts", &O::attempts, "builtin:handheld whole-path retries before giving up",
+        {"trajectory-attempts"});
+  return t;
+}
+
 Trajectory MakeHandheldTrajectory(const scenes::Scene& scene, const RayCaster& caster,
                                   const HandheldOptions& o) {
   o.Check();

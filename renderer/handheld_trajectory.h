@@ -25,6 +25,7 @@
 
 #include <cstdint>
 
+#include "core/option_table.h"
 #include "core/trajectory.h"
 #include "renderer/ray_caster.h"
 #include "scenes/scene.h"
@@ -54,6 +55,9 @@ struct HandheldOptions {
 
   // Throws codedvo::Error naming the first field out of range.
   void Check() const;
+  // Every field, one line each: JSON keys (the field names), help and flags
+  // (core/option_table.h).
+  static OptionTable<HandheldOptions> Table();
 };
 
 // Generates a trajectory (world_from_cam, camera x right / y down / z forward, upright: camera

@@ -100,16 +100,25 @@ void RenderOptions::Check() const {
   if (!layer_depths_m.empty()) CheckDepthSamples(layer_depths_m, "render: layer_depths_m");
 }
 
+OptionTable<RenderOptions> RenderOptions::Table() {
+  using O = RenderOptions;
+  OptionTable<O> t;
+  t.Add("spp", &O::spp, "Samples per pixel (a power of two stratifies best)");
+  t.Add("max_bounces", &O::max_bounces, "Longest path, surface bounces after the camera ray");
+  t.Add("roulette_bounce", &O::roulette_bounce, "Bounce at which Russian roulette starts");
+  t.Add("seed", &O::seed, "The one global sampling seed");
+  t.Add("tile_px", &O::tile_px, "Square tile side, pixels: the unit of parallel work");
+  t.Add("environment", &O::environment, "Radiance of rays that escape, R G B");
+  t.Add("diffuse_only", &O::diffuse_only, "Render every material as Lambert (validation)");
+  t.Add("layer_depths_m", &O::layer_depths_m,
+        "PSF-bank depth samples of the deep layers, increasing metres (empty: no layers)");
+  return t;
+}
+
 nlohmann::json RenderOptions::ToJson() const {
-  return {{"spp", spp},
-          {"max_bounces", max_bounces},
-          {"roulette_bounce", roulette_bounce},
-          {"seed", seed},
-          {"tile_px", tile_px},
-          {"environment", environment},
-          {"diffuse_only", diffuse_only},
-          {"layer_depths_m", layer_depths_m},
-          {"wavelengths_nm", {610, 530, 470}}};
+  nlohmann::json json = Table().ToJson(*this);
+  json["wavelengths_nm"] = {610, 530, 470};
+  return json;
 }
 
 PathTracer::PathTracer(const scenes::Scene& scene, const RenderOptions& options)

@@ -27,6 +27,7 @@
 
 #include "core/deep_layers.h"
 #include "core/image.h"
+#include "core/option_table.h"
 #include "renderer/camera.h"
 #include "scenes/scene.h"
 
@@ -45,6 +46,11 @@ struct RenderOptions {
 
   // Throws codedvo::Error naming the first field out of range.
   void Check() const;
+  // Every field but threads (the output does not depend on it), one line each: their JSON keys
+  // (the field names), help and flags (core/option_table.h).
+  static OptionTable<RenderOptions> Table();
+  // Table()'s JSON plus "wavelengths_nm" [610, 530, 470], what the radiance channels mean (run
+  // records, camera.json source.render).
   nlohmann::json ToJson() const;
 };
 

@@ -69,6 +69,15 @@ void SequenceOptions::Check() const {
   Ensure(std::isfinite(exposure) && exposure > 0, "sequence options: exposure must be positive");
 }
 
+OptionTable<SequenceOptions> SequenceOptions::Table() {
+  using O = SequenceOptions;
+  OptionTable<O> t;
+  t.Add("exposure", &O::exposure,
+        "rgb/ = sRGB(clamp(exposure x linear)); exposure only, no tone mapping");
+  t.Add("resume", &O::resume, "Skip frames whose files all exist");
+  return t;
+}
+
 SequenceStats RenderSequence(const PathTracer& tracer, const PinholeCamera& camera,
                              const Trajectory& poses, const SequenceOptions& options,
                              const nlohmann::json& source) {

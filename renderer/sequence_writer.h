@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/option_table.h"
 #include "core/trajectory.h"
 #include "renderer/camera.h"
 #include "renderer/depth_statistics.h"
@@ -30,6 +31,9 @@ struct SequenceOptions {
 
   // Throws codedvo::Error naming the first field out of range.
   void Check() const;
+  // The plain fields, resume and exposure (out_dir and the shard are where a run writes, the
+  // rest follow from other options): JSON keys (the field names), help and flags.
+  static OptionTable<SequenceOptions> Table();
 };
 
 struct SequenceStats {
