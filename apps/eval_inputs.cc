@@ -40,10 +40,6 @@ std::filesystem::path RecordPathFor(const std::filesystem::path& output) {
   return record;
 }
 
-FieldFlags TrajectoryFieldFlags() {
-  return {{"align", "--align"}, {"max_diff_s", "--max-diff"}, {"offset_s", "--offset"}};
-}
-
 std::string Num(double value) {
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), "%.6f", value);

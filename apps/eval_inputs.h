@@ -7,7 +7,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "apps/flag_names.h"
 #include "core/trajectory.h"
 
 namespace codedvo::apps {
@@ -26,9 +25,6 @@ std::filesystem::path RecordPathFor(const std::filesystem::path& output);
 
 // Prints a note on stderr for each trajectory whose nanosecond stamps were converted.
 void ReportNanoseconds(const Trajectory& trajectory);
-
-// The AteOptions / RpeOptions fields that --align, --max-diff and --offset set (flag_names.h).
-FieldFlags TrajectoryFieldFlags();
 
 // Shortest round-trip text of a number (for human-readable reports).
 std::string Num(double value);

@@ -10,6 +10,7 @@
 #include "apps/commands.h"
 #include "apps/eval_inputs.h"
 #include "apps/flag_names.h"
+#include "apps/option_flags.h"
 #include "core/depth_io.h"
 #include "core/error.h"
 #include "core/image_io.h"
@@ -27,11 +28,10 @@ struct TrajectoryPlotFlags {
   fs::path gt, out;
   std::vector<fs::path> est;
   std::vector<std::string> labels;
-  std::string align = "se3";
-  double max_diff_s = 0.02;
-  double offset_s = 0.0;
   bool icl_nuim = false;
-  TrajectoryPlotOptions plot;
+  // One flag per table field (apps/option_flags.h).
+  std::unique_ptr<OptionFlags<AteOptions>> ate;
+  std::unique_ptr<OptionFlags<TrajectoryPlotOptions>> plot;
 };
 
 void RunTrajectoryPlot(const TrajectoryPlotFlags& flags, const CommandContext& context) {
@@ -40,10 +40,11 @@ void RunTrajectoryPlot(const TrajectoryPlotFlags& flags, const CommandContext& c
                 "), got " + std::to_string(flags.labels.size()));
   }
   AteOptions options;
-  options.align = ParseAlignmentMode(flags.align);
-  options.association = {flags.max_diff_s, flags.offset_s};
+  flags.ate->Apply(&options);
   options.Check();
-  flags.plot.Check();
+  TrajectoryPlotOptions plot;
+  flags.plot->Apply(&plot);
+  plot.Check();
   const Trajectory gt = LoadGroundTruth(flags.gt, flags.icl_nuim);
   Eigen::Matrix3Xd gt_positions(3, static_cast<int>(gt.size()));
   for (size_t i = 0; i < gt.size(); ++i)
@@ -52,10 +53,9 @@ void RunTrajectoryPlot(const TrajectoryPlotFlags& flags, const CommandContext& c
   RunRecord record;
   record.stage = "plot trajectory";
   record.inputs = {{"gt", flags.gt.string()}, {"est", nlohmann::json::array()}};
-  record.options = {{"align", flags.align},
-                    {"max_diff_s", flags.max_diff_s},
-                    {"offset_s", flags.offset_s},
-                    {"icl_nuim", flags.icl_nuim}};
+  record.options = AteOptions::Table().ToJson(options);
+  record.options.update(TrajectoryPlotOptions::Table().ToJson(plot));
+  record.options["icl_nuim"] = flags.icl_nuim;
   record.outputs = {flags.out.string()};
   for (size_t i = 0; i < flags.est.size(); ++i) {
     const Trajectory est = LoadEstimate(flags.est[i]);
@@ -71,7 +71,7 @@ void RunTrajectoryPlot(const TrajectoryPlotFlags& flags, const CommandContext& c
         {{"label", s.label}, {"ate_rmse", ate.stats.rmse}, {"pairs", ate.association.matched}});
     series.push_back(std::move(s));
   }
-  WriteTrajectoryPlot(flags.out, gt_positions, series, flags.plot);
+  WriteTrajectoryPlot(flags.out, gt_positions, series, plot);
   WriteRunRecord(RecordPathFor(flags.out), context.command_line, record);
   std::printf("wrote %s\n", flags.out.string().c_str());
 }
@@ -81,8 +81,8 @@ struct DepthPlotFlags {
   std::vector<std::string> preds;  // LABEL=PATH
   std::vector<std::string> stems;
   double depth_scale = 5000.0;
-  double pred_depth_scale = 0.0;  // 0: same as depth_scale.
-  DepthGridOptions grid;
+  double pred_depth_scale = 0.0;                        // 0: same as depth_scale.
+  std::unique_ptr<OptionFlags<DepthGridOptions>> grid;  // One flag per DepthGridOptions field.
 };
 
 // The file for stem in a folder (any of the extensions), or the path itself if it is a file.
@@ -117,89 +117,120 @@ Image DisplayImage(const fs::path& path) {
   return image;
 }
 
-void RunDepthPlot(const DepthPlotFlags& flags, const CommandContext& context) {
-  flags.grid.Check();
-  Ensure(flags.depth_scale > 0, "--depth-scale must be positive");
+// --pred's LABEL=PATH specs as (label, path).
+std::vector<std::pair<std::string, fs::path>> ParsePreds(const std::vector<std::string>& specs) {
   std::vector<std::pair<std::string, fs::path>> preds;
-  for (const std::string& spec : flags.preds) {
+  for (const std::string& spec : specs) {
     const size_t eq = spec.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size()) {
       throw Error("--pred: expected LABEL=PATH, got '" + spec + "'");
     }
     preds.emplace_back(spec.substr(0, eq), spec.substr(eq + 1));
   }
-  fs::path gt = flags.gt, rgb = flags.rgb, coded = flags.coded;
-  double gt_scale = flags.depth_scale;
-  std::vector<std::string> stems = flags.stems;
-  struct FrameFiles {
+  return preds;
+}
+
+// The frames of a depth plot: the rows' stems, the ground truth's scale, and the frame files
+// when --gt is a dataset folder.
+struct DepthPlotFrames {
+  struct Files {
     fs::path rgb, depth, coded;
   };
-  std::map<std::string, FrameFiles> dataset_frames;
+  fs::path gt;
+  std::map<std::string, Files> dataset;  // Empty unless --gt is a dataset folder.
+  std::vector<std::string> stems;
+  double gt_scale = 0.0;
+
+  // The dataset's files of stem; throws naming the dataset if it has no such frame.
+  const Files& Frame(const std::string& stem) const {
+    const auto it = dataset.find(stem);
+    if (it == dataset.end()) ThrowFileError(gt, "dataset has no frame " + stem);
+    return it->second;
+  }
+};
+
+DepthPlotFrames ResolveDepthPlotFrames(const DepthPlotFlags& flags) {
+  DepthPlotFrames frames;
+  frames.gt = flags.gt;
+  frames.gt_scale = flags.depth_scale;
+  frames.stems = flags.stems;
+  const fs::path& gt = flags.gt;
   if (fs::is_directory(gt) &&
       (fs::is_directory(gt / "depth") || fs::is_regular_file(gt / "associations.txt"))) {
     const EvalDataset dataset = OpenEvalDataset(gt, DatasetKind::kAuto);
-    gt_scale = dataset.listing.depth_scale;
+    frames.gt_scale = dataset.listing.depth_scale;
     for (size_t i = 0; i < dataset.listing.frames.size(); ++i) {
       const RgbdFrameFiles& f = dataset.listing.frames[i];
-      dataset_frames[f.stem] = {f.rgb, f.depth, dataset.coded[i]};
+      frames.dataset[f.stem] = {f.rgb, f.depth, dataset.coded[i]};
     }
-    if (stems.empty()) stems.push_back(dataset.listing.frames.front().stem);
+    if (frames.stems.empty()) frames.stems.push_back(dataset.listing.frames.front().stem);
   }
-  if (stems.empty()) stems.push_back(fs::is_regular_file(gt) ? gt.stem().string() : "000000");
-  const double pred_scale = flags.pred_depth_scale > 0 ? flags.pred_depth_scale : gt_scale;
+  if (frames.stems.empty())
+    frames.stems.push_back(fs::is_regular_file(gt) ? gt.stem().string() : "000000");
+  return frames;
+}
+
+// The grid's columns: RGB and coded (where given or in the dataset), GT, one per prediction.
+std::vector<DepthGridColumn> DepthPlotColumns(
+    const DepthPlotFlags& flags, const DepthPlotFrames& frames,
+    const std::vector<std::pair<std::string, fs::path>>& preds) {
+  const double pred_scale = flags.pred_depth_scale > 0 ? flags.pred_depth_scale : frames.gt_scale;
+  const bool dataset = !frames.dataset.empty();
   std::vector<DepthGridColumn> columns;
   auto add_column = [&](const std::string& title, bool is_depth, auto file_of) {
     DepthGridColumn column;
     column.title = title;
     column.is_depth = is_depth;
-    for (const std::string& stem : stems)
+    for (const std::string& stem : frames.stems)
       column.rows.push_back(file_of(stem));
     columns.push_back(std::move(column));
   };
-  auto frame = [&](const std::string& stem) -> const FrameFiles& {
-    const auto it = dataset_frames.find(stem);
-    if (it == dataset_frames.end()) ThrowFileError(gt, "dataset has no frame " + stem);
-    return it->second;
-  };
-  if (!rgb.empty() || !dataset_frames.empty()) {
+  if (!flags.rgb.empty() || dataset) {
     add_column("RGB", false, [&](const std::string& stem) {
-      return DisplayImage(rgb.empty() ? frame(stem).rgb : FileForStem(rgb, stem, "--rgb"));
+      return DisplayImage(flags.rgb.empty() ? frames.Frame(stem).rgb
+                                            : FileForStem(flags.rgb, stem, "--rgb"));
     });
   }
-  if (!coded.empty() || (!dataset_frames.empty() && !frame(stems[0]).coded.empty())) {
+  if (!flags.coded.empty() || (dataset && !frames.Frame(frames.stems[0]).coded.empty())) {
     add_column("coded", false, [&](const std::string& stem) {
-      return DisplayImage(coded.empty() ? frame(stem).coded : FileForStem(coded, stem, "--coded"));
+      return DisplayImage(flags.coded.empty() ? frames.Frame(stem).coded
+                                              : FileForStem(flags.coded, stem, "--coded"));
     });
   }
   add_column("GT", true, [&](const std::string& stem) {
-    return ReadDepth(dataset_frames.empty() ? FileForStem(gt, stem, "--gt") : frame(stem).depth,
-                     gt_scale);
+    return ReadDepth(dataset ? frames.Frame(stem).depth : FileForStem(flags.gt, stem, "--gt"),
+                     frames.gt_scale);
   });
   for (const auto& [label, path] : preds) {
     add_column(label, true, [&](const std::string& stem) {
       return ReadDepth(FileForStem(path, stem, "--pred " + label), pred_scale);
     });
   }
-  WriteDepthGrid(flags.out, columns, flags.grid);
+  return columns;
+}
+
+void RunDepthPlot(const DepthPlotFlags& flags, const CommandContext& context) {
+  DepthGridOptions grid;
+  flags.grid->Apply(&grid);
+  grid.Check();
+  Ensure(flags.depth_scale > 0, "--depth-scale must be positive");
+  const std::vector<std::pair<std::string, fs::path>> preds = ParsePreds(flags.preds);
+  const DepthPlotFrames frames = ResolveDepthPlotFrames(flags);
+  const std::vector<DepthGridColumn> columns = DepthPlotColumns(flags, frames, preds);
+  WriteDepthGrid(flags.out, columns, grid);
   RunRecord record;
   record.stage = "plot depth";
-  record.inputs = {{"gt", gt.string()}, {"preds", flags.preds}};
-  record.options = {{"stems", stems},
-                    {"min_depth_m", flags.grid.min_depth_m},
-                    {"max_depth_m", flags.grid.max_depth_m}};
+  record.inputs = {{"gt", flags.gt.string()}, {"preds", flags.preds}};
+  record.options = DepthGridOptions::Table().ToJson(grid);
+  record.options["stems"] = frames.stems;
   record.outputs = {flags.out.string()};
-  record.stats["rows"] = static_cast<int>(stems.size());
+  record.stats["rows"] = static_cast<int>(frames.stems.size());
   record.stats["columns"] = static_cast<int>(columns.size());
   WriteRunRecord(RecordPathFor(flags.out), context.command_line, record);
   std::printf("wrote %s\n", flags.out.string().c_str());
 }
 
-}  // namespace
-
-void AddPlotCommand(CLI::App& app, const CommandContext& context) {
-  CLI::App* plot = app.add_subcommand("plot", "Figures: trajectory top view + ATE, depth grid");
-  plot->require_subcommand(1);
-
+void AddTrajectoryPlotCommand(CLI::App* plot, const CommandContext& context) {
   auto traj = std::make_shared<TrajectoryPlotFlags>();
   CLI::App* t = plot->add_subcommand(
       "trajectory", "Top view (x-z, metres) of ground truth and estimates, and ATE along time");
@@ -207,21 +238,17 @@ void AddPlotCommand(CLI::App& app, const CommandContext& context) {
   t->add_option("--est", traj->est, "Estimated trajectory (TUM); repeat for several")->required();
   t->add_option("--label", traj->labels, "Legend label per --est (default: file stem)");
   t->add_option("--out", traj->out, "Output PNG (run record beside it, .json)")->required();
-  t->add_option("--align", traj->align, "se3, sim3 or none")
-      ->check(CLI::IsMember(EnumNames(kAlignmentModeNames)))
-      ->capture_default_str();
-  t->add_option("--max-diff", traj->max_diff_s, "Association max time difference, seconds")
-      ->capture_default_str();
-  t->add_option("--offset", traj->offset_s, "Offset added to estimate timestamps, seconds")
-      ->capture_default_str();
+  traj->ate = std::make_unique<OptionFlags<AteOptions>>(t, AteOptions::Table());
   t->add_flag("--icl-nuim", traj->icl_nuim, "Reflect ICL-NUIM ground truth (T' = S T S)");
-  t->add_option("--width", traj->plot.width_px, "Figure width, pixels")->capture_default_str();
-  t->add_option("--height", traj->plot.height_px, "Figure height, pixels")->capture_default_str();
-  t->add_option("--title", traj->plot.title, "Title prefix (the ATE of each estimate follows)");
-  FieldFlags traj_fields = TrajectoryFieldFlags();
-  traj_fields.insert(traj_fields.end(), {{"width_px", "--width"}, {"height_px", "--height"}});
-  t->callback(NamingFlags(traj_fields, [traj, &context] { RunTrajectoryPlot(*traj, context); }));
+  traj->plot =
+      std::make_unique<OptionFlags<TrajectoryPlotOptions>>(t, TrajectoryPlotOptions::Table());
+  FieldFlags fields = traj->ate->Fields();
+  const FieldFlags plot_fields = traj->plot->Fields();
+  fields.insert(fields.end(), plot_fields.begin(), plot_fields.end());
+  t->callback(NamingFlags(fields, [traj, &context] { RunTrajectoryPlot(*traj, context); }));
+}
 
+void AddDepthPlotCommand(CLI::App* plot, const CommandContext& context) {
   auto depth = std::make_shared<DepthPlotFlags>();
   CLI::App* d = plot->add_subcommand(
       "depth", "Grid RGB | coded | GT | methods... (CodedVO Fig. 4 style), colour bar in metres");
@@ -240,16 +267,18 @@ void AddPlotCommand(CLI::App& app, const CommandContext& context) {
   d->add_option("--pred-depth-scale", depth->pred_depth_scale,
                 "PNG code values per metre of predictions (0: as the ground truth)")
       ->capture_default_str();
-  d->add_option("--min-depth", depth->grid.min_depth_m, "Colour map near end, metres")
-      ->capture_default_str();
-  d->add_option("--max-depth", depth->grid.max_depth_m, "Colour map far end, metres")
-      ->capture_default_str();
-  d->add_option("--tile-width", depth->grid.tile_width_px, "Cell width, pixels")
-      ->capture_default_str();
-  const FieldFlags depth_fields = {{"tile_width_px", "--tile-width"},
-                                   {"min_depth_m", "--min-depth"},
-                                   {"max_depth_m", "--max-depth"}};
-  d->callback(NamingFlags(depth_fields, [depth, &context] { RunDepthPlot(*depth, context); }));
+  depth->grid = std::make_unique<OptionFlags<DepthGridOptions>>(d, DepthGridOptions::Table());
+  d->callback(
+      NamingFlags(depth->grid->Fields(), [depth, &context] { RunDepthPlot(*depth, context); }));
+}
+
+}  // namespace
+
+void AddPlotCommand(CLI::App& app, const CommandContext& context) {
+  CLI::App* plot = app.add_subcommand("plot", "Figures: trajectory top view + ATE, depth grid");
+  plot->require_subcommand(1);
+  AddTrajectoryPlotCommand(plot, context);
+  AddDepthPlotCommand(plot, context);
 }
 
 }  // namespace codedvo::apps

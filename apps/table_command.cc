@@ -8,6 +8,7 @@
 #include "apps/commands.h"
 #include "apps/eval_inputs.h"
 #include "apps/flag_names.h"
+#include "apps/option_flags.h"
 #include "core/atomic_file.h"
 #include "core/run_record.h"
 #include "evaluator/result_table.h"
@@ -17,17 +18,13 @@ namespace {
 
 struct TableFlags {
   std::vector<std::filesystem::path> records;
-  std::string format = "md";
-  std::vector<std::string> columns;
   std::filesystem::path out;
-  int digits = 4;
+  std::unique_ptr<OptionFlags<TableOptions>> options;  // One flag per TableOptions field.
 };
 
 void RunTable(const TableFlags& flags, const CommandContext& context) {
   TableOptions options;
-  options.format = ParseTableFormat(flags.format);
-  options.columns = flags.columns;
-  options.significant_digits = flags.digits;
+  flags.options->Apply(&options);
   options.Check();
   std::vector<ResultRecord> records;
   for (const auto& path : flags.records)
@@ -40,7 +37,7 @@ void RunTable(const TableFlags& flags, const CommandContext& context) {
   WriteTextFileAtomically(flags.out, table);
   RunRecord record;
   record.stage = "table";
-  record.options = {{"format", flags.format}, {"columns", flags.columns}};
+  record.options = TableOptions::Table().ToJson(options);
   record.inputs["records"] = nlohmann::json::array();
   for (const auto& path : flags.records)
     record.inputs["records"].push_back(path.string());
@@ -58,21 +55,12 @@ void AddTableCommand(CLI::App& app, const CommandContext& context) {
   command->add_option("records", flags->records, "Run record JSON files, one row each")
       ->required()
       ->check(CLI::ExistingFile);
-  command->add_option("--format", flags->format, "md (Markdown), tex (LaTeX) or csv")
-      ->check(CLI::IsMember(EnumNames(kTableFormatNames)))
-      ->capture_default_str();
-  command
-      ->add_option("--columns", flags->columns,
-                   "Stats keys to show, in order ('a.b' reaches nested keys; default: every "
-                   "numeric top-level key)")
-      ->delimiter(',');
-  command->add_option("--digits", flags->digits, "Significant digits per cell")
-      ->capture_default_str();
+  flags->options = std::make_unique<OptionFlags<TableOptions>>(command, TableOptions::Table());
   command->add_option("--out", flags->out,
                       "Write the table here (atomic; its run record goes beside it) instead of "
                       "stdout");
-  const FieldFlags fields = {{"format", "--format"}, {"significant_digits", "--digits"}};
-  command->callback(NamingFlags(fields, [flags, &context] { RunTable(*flags, context); }));
+  command->callback(
+      NamingFlags(flags->options->Fields(), [flags, &context] { RunTable(*flags, context); }));
 }
 
 }  // namespace codedvo::apps

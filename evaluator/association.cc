@@ -18,6 +18,16 @@ void AssociationOptions::Check() const {
              NumberText(offset_s));
 }
 
+OptionTable<AssociationOptions> AssociationOptions::Table() {
+  using O = AssociationOptions;
+  OptionTable<O> t;
+  t.Add("max_diff_s", &O::max_diff_s, "Largest timestamp difference of an associated pair, seconds",
+        {"max-diff"});
+  t.Add("offset_s", &O::offset_s, "Time offset added to the estimate's timestamps, seconds",
+        {"offset"});
+  return t;
+}
+
 std::vector<std::pair<int, int>> AssociateTimestamps(const std::vector<double>& ref_s,
                                                      const std::vector<double>& est_s,
                                                      const AssociationOptions& options) {

@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/option_table.h"
+
 namespace codedvo {
 
 struct AssociationOptions {
@@ -16,6 +18,9 @@ struct AssociationOptions {
 
   // Throws codedvo::Error for a negative or non-finite max_diff_s or offset_s.
   void Check() const;
+  // Both fields, one line each: JSON keys (the field names), help and flags
+  // (core/option_table.h).
+  static OptionTable<AssociationOptions> Table();
 };
 
 // What the association found: counts, and how much of each trajectory's time span it covers.

@@ -50,6 +50,16 @@ void DepthEvalOptions::Check() const {
       "depth eval options: pred_depth_scale must be positive, got " + NumberText(pred_depth_scale));
 }
 
+OptionTable<DepthEvalOptions> DepthEvalOptions::Table() {
+  using O = DepthEvalOptions;
+  OptionTable<O> t;
+  t.Include(DepthMetricOptions::Table(), [](O& o) -> DepthMetricOptions& { return o.metrics; });
+  t.Add("gt_depth_scale", &O::gt_depth_scale, "PNG code values per metre of the ground truth",
+        {"depth-scale"});
+  t.Add("pred_depth_scale", &O::pred_depth_scale, "PNG code values per metre of the prediction");
+  return t;
+}
+
 std::vector<std::filesystem::path> ListDepthFiles(const std::filesystem::path& dir_or_file) {
   if (std::filesystem::is_regular_file(dir_or_file)) {
     if (!IsDepthExtension(LowerExtension(dir_or_file))) {

@@ -38,7 +38,11 @@ struct DepthEvalOptions {
   double gt_depth_scale = 1000.0;    // PNG code values per metre of the ground truth.
   double pred_depth_scale = 1000.0;  // PNG code values per metre of the prediction.
   int threads = 0;                   // Frames read in parallel (0: all cores).
+  // Throws naming the option that is out of range.
   void Check() const;
+  // Every field but threads (the figures do not depend on it), one line each: JSON keys (the
+  // metrics' flat), help and flags (core/option_table.h).
+  static OptionTable<DepthEvalOptions> Table();
 };
 
 struct DepthFrameResult {

@@ -16,6 +16,14 @@ void DepthMetricOptions::Check() const {
              NumberText(near_limit_m));
 }
 
+OptionTable<DepthMetricOptions> DepthMetricOptions::Table() {
+  using O = DepthMetricOptions;
+  OptionTable<O> t;
+  t.Add("max_depth_m", &O::max_depth_m, "Largest valid ground truth, metres", {"max-depth"});
+  t.Add("near_limit_m", &O::near_limit_m, "l1_lt3 scores ground truth below this, metres");
+  return t;
+}
+
 void DepthSums::Add(const DepthSums& o) {
   valid += o.valid;
   for (int k = 0; k < 3; ++k)

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/image.h"
+#include "core/option_table.h"
 
 namespace codedvo {
 
@@ -24,6 +25,9 @@ struct DepthMetricOptions {
   double near_limit_m = 3.0;  // l1_lt3 uses ground truth below this.
   // Throws naming the option if a limit is not positive and finite.
   void Check() const;
+  // Both fields, one line each: JSON keys (the field names), help and flags
+  // (core/option_table.h).
+  static OptionTable<DepthMetricOptions> Table();
 };
 
 // Sums over valid pixels, from which every metric follows. Adding sums pools pixels.

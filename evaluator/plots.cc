@@ -133,6 +133,15 @@ void TrajectoryPlotOptions::Check() const {
       "trajectory plot options: height_px must be in 300..8000, got " + std::to_string(height_px));
 }
 
+OptionTable<TrajectoryPlotOptions> TrajectoryPlotOptions::Table() {
+  using O = TrajectoryPlotOptions;
+  OptionTable<O> t;
+  t.Add("width_px", &O::width_px, "Figure width, pixels", {"width"});
+  t.Add("height_px", &O::height_px, "Figure height, pixels", {"height"});
+  t.Add("title", &O::title, "Title prefix (the ATE of each estimate follows)");
+  return t;
+}
+
 void WriteTrajectoryPlot(const std::filesystem::path& png, const Eigen::Matrix3Xd& gt_positions_m,
                          const std::vector<TrajectoryPlotSeries>& series,
                          const TrajectoryPlotOptions& options) {
@@ -214,6 +223,15 @@ void WriteTrajectoryPlot(const std::filesystem::path& png, const Eigen::Matrix3X
     DrawPolyline(canvas, ate, points, SeriesColour(i), 2);
   }
   WriteCanvas(png, canvas);
+}
+
+OptionTable<DepthGridOptions> DepthGridOptions::Table() {
+  using O = DepthGridOptions;
+  OptionTable<O> t;
+  t.Add("tile_width_px", &O::tile_width_px, "Cell width, pixels", {"tile-width"});
+  t.Add("min_depth_m", &O::min_depth_m, "Colour map near end, metres", {"min-depth"});
+  t.Add("max_depth_m", &O::max_depth_m, "Colour map far end, metres", {"max-depth"});
+  return t;
 }
 
 void DepthGridOptions::Check() const {

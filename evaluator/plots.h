@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "core/image.h"
+#include "core/option_table.h"
 
 namespace codedvo {
 
@@ -29,6 +30,9 @@ struct TrajectoryPlotOptions {
   std::string title;  // Prefix of the title; the ATE RMSE of each estimate is appended.
   // Throws unless 400 <= width_px <= 8000 and 300 <= height_px <= 8000.
   void Check() const;
+  // Every field, one line each: JSON keys (the field names), help and flags
+  // (core/option_table.h).
+  static OptionTable<TrajectoryPlotOptions> Table();
 };
 
 // Writes the trajectory figure. gt_positions_m may be empty (no ground truth line).
@@ -50,6 +54,9 @@ struct DepthGridOptions {
   double max_depth_m = 6.0;  // Colour map range (far end), metres.
   // Throws for a tile width outside 32..2048 or an empty depth range.
   void Check() const;
+  // Every field, one line each: JSON keys (the field names), help and flags
+  // (core/option_table.h).
+  static OptionTable<DepthGridOptions> Table();
 };
 
 // Writes the grid: a header with column titles, the cells, and a colour bar (metres) on the

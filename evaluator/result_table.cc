@@ -140,6 +140,19 @@ void TableOptions::Check() const {
              std::to_string(significant_digits));
 }
 
+OptionTable<TableOptions> TableOptions::Table() {
+  using O = TableOptions;
+  OptionTable<O> t;
+  t.AddEnum(
+      "format", [](O& o) -> TableFormat& { return o.format; }, kTableFormatNames,
+      "md (Markdown), tex (LaTeX) or csv");
+  t.Add("columns", &O::columns,
+        "Stats keys to show, in order ('a.b' reaches nested keys; none: every numeric top-level "
+        "key)");
+  t.Add("significant_digits", &O::significant_digits, "Significant digits per cell", {"digits"});
+  return t;
+}
+
 std::string RecordLabel(const ResultRecord& record) {
   const auto label = record.info.find("label");
   if (label != record.info.end() && label->is_string() && !label->get<std::string>().empty())

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/enum_names.h"
+#include "core/option_table.h"
 
 namespace codedvo {
 
@@ -44,6 +45,9 @@ struct TableOptions {
   int significant_digits = 4;  // printf %.*g digits per cell.
   // Throws for digits outside 1..17.
   void Check() const;
+  // Every field, one line each: JSON keys (the field names), help and flags
+  // (core/option_table.h).
+  static OptionTable<TableOptions> Table();
 };
 
 // The row label of a record: info.label, else the stem of info.inputs.est, else the record

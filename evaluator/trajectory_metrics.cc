@@ -116,6 +116,37 @@ AteResult ComputeAte(const Trajectory& ref, const Trajectory& est, const AteOpti
   return result;
 }
 
+namespace {
+constexpr char kAlignHelp[] =
+    "Alignment of the estimate onto the reference: se3 (evo -a), sim3 (evo -as) or none";
+}  // namespace
+
+OptionTable<AteOptions> AteOptions::Table() {
+  using O = AteOptions;
+  OptionTable<O> t;
+  t.AddEnum(
+      "align", [](O& o) -> AlignmentMode& { return o.align; }, kAlignmentModeNames, kAlignHelp);
+  t.Include(AssociationOptions::Table(), [](O& o) -> AssociationOptions& { return o.association; });
+  return t;
+}
+
+OptionTable<RpeOptions> RpeOptions::Table() {
+  using O = RpeOptions;
+  OptionTable<O> t;
+  t.AddEnum(
+      "align", [](O& o) -> AlignmentMode& { return o.align; }, kAlignmentModeNames, kAlignHelp);
+  t.Include(AssociationOptions::Table(), [](O& o) -> AssociationOptions& { return o.association; });
+  t.Add("delta", &O::delta, "Pose pair distance, in delta_unit (frames: a whole number)");
+  t.AddEnum(
+      "delta_unit", [](O& o) -> RpeDeltaUnit& { return o.delta_unit; }, kRpeDeltaUnitNames,
+      "Unit of delta: f frames (evo), s seconds");
+  t.Add("all_pairs", &O::all_pairs,
+        "Use every pair (i, i+delta) instead of consecutive pairs (evo --all_pairs)");
+  t.Add("rel_tolerance", &O::rel_tolerance,
+        "Seconds deltas: accept a partner within delta x this of t_i + delta (evo's rel_tol)");
+  return t;
+}
+
 void RpeOptions::Check() const {
   association.Check();
   Ensure(std::isfinite(delta) && delta > 0,

@@ -36,7 +36,11 @@ nlohmann::json ErrorStatsJson(const ErrorStats& stats, const std::string& prefix
 struct AteOptions {
   AlignmentMode align = AlignmentMode::kSe3;  // Alignment of the estimate onto the reference.
   AssociationOptions association;             // Timestamp matching.
+  // Throws naming the association option that is out of range.
   void Check() const { association.Check(); }
+  // Every field, one line each: JSON keys (align and the association's fields, flat), help and
+  // flags (core/option_table.h).
+  static OptionTable<AteOptions> Table();
 };
 
 struct AteResult {
@@ -78,6 +82,9 @@ struct RpeOptions {
   double rel_tolerance = 0.1;
   // Throws naming the option that is out of range (delta must be a positive integer for frames).
   void Check() const;
+  // Every field, one line each: JSON keys (the field names, the association's flat), help and
+  // flags (core/option_table.h).
+  static OptionTable<RpeOptions> Table();
 };
 
 struct RpeResult {

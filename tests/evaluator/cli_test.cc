@@ -15,7 +15,12 @@
 #include "core/depth_io.h"
 #include "core/image_io.h"
 #include "core/trajectory.h"
+#include "evaluator/depth_eval.h"
+#include "evaluator/plots.h"
+#include "evaluator/result_table.h"
+#include "evaluator/trajectory_metrics.h"
 #include "tests/core/test_dir.h"
+#include "tests/option_table_test_util.h"
 #include "tests/test_util.h"
 
 namespace codedvo {
@@ -220,6 +225,71 @@ TEST(EvalCli, BadFlagValuesNameTheFlagAndTheField) {
     EXPECT_NE(run.status, 0);
     EXPECT_NE(run.output.find(c.expected), std::string::npos) << run.output;
   }
+}
+
+// Each options struct's fields have one flag each on every command that uses it, with the
+// table's help and default (the options are bound once, in their Table()).
+TEST(EvalCli, EveryOptionFieldHasOneFlagWithItsHelpAndDefault) {
+  auto help = [](const std::string& command) {
+    const CliResult r = RunCli(command + " --help");
+    EXPECT_EQ(r.status, 0) << r.output;
+    return r.output;
+  };
+  testing::ExpectOneFlagPerField(help("eval ate"), AteOptions::Table());
+  testing::ExpectOneFlagPerField(help("eval rpe"), RpeOptions::Table());
+  testing::ExpectOneFlagPerField(help("plot trajectory"), AteOptions::Table());
+  testing::ExpectOneFlagPerField(help("plot trajectory"), TrajectoryPlotOptions::Table());
+  testing::ExpectOneFlagPerField(help("plot depth"), DepthGridOptions::Table());
+  testing::ExpectOneFlagPerField(help("table"), TableOptions::Table());
+  // The depth scales' defaults depend on the input: the help says which.
+  const std::string depth = help("eval depth");
+  testing::ExpectOneFlagPerField(depth, DepthEvalOptions::Table(),
+                                 {"gt_depth_scale", "pred_depth_scale"});
+  for (const char* flag : {"--depth-scale", "--pred-depth-scale"}) {
+    const std::vector<std::string> entries = testing::FlagEntries(depth, flag);
+    ASSERT_EQ(entries.size(), 1u) << flag;
+    EXPECT_NE(entries[0].find("PNG code values per metre"), std::string::npos) << entries[0];
+  }
+  EXPECT_NE(depth.find("[default: 5000 (our sequences"), std::string::npos) << depth;
+  EXPECT_NE(depth.find("[default: the ground truth's]"), std::string::npos) << depth;
+  // The enum flags' defaults are the structs': se3 for ATE, none for RPE (as evo).
+  EXPECT_NE(testing::FlagEntries(help("eval rpe"), "--align")[0].find("[default: none]"),
+            std::string::npos);
+}
+
+// The run records hold the options as their tables write them, every field included.
+TEST(EvalCli, RecordsHoldTheOptionsTablesJson) {
+  testing::TempDir dir;
+  WriteTrajectories(dir);
+  const std::string traj = " --gt " + Q(dir / "gt.txt") + " --est " + Q(dir / "est.txt");
+  ASSERT_EQ(
+      RunCli("eval rpe" + traj + " --delta 2 --rel-tolerance 0.2 --record " + Q(dir / "rpe.json"))
+          .status,
+      0);
+  const nlohmann::json rpe = nlohmann::json::parse(ReadTextFile(dir / "rpe.json"))["info"];
+  RpeOptions expected;
+  expected.delta = 2;
+  expected.rel_tolerance = 0.2;
+  nlohmann::json options = RpeOptions::Table().ToJson(expected);
+  options["icl_nuim"] = false;
+  EXPECT_EQ(rpe["options"], options);
+  WriteDepth(dir / "gt/000000.png", Image(4, 3, 1, 2.0f), 5000.0);
+  ASSERT_EQ(RunCli("eval depth --gt " + Q(dir / "gt") + " --pred " + Q(dir / "gt") +
+                   " --near-limit-m 2 --record " + Q(dir / "depth.json"))
+                .status,
+            0);
+  const nlohmann::json depth = nlohmann::json::parse(ReadTextFile(dir / "depth.json"))["info"];
+  EXPECT_EQ(depth["options"]["near_limit_m"], 2.0);
+  EXPECT_EQ(depth["options"]["gt_depth_scale"], 5000.0);
+  EXPECT_EQ(depth["options"]["pred_depth_scale"], 5000.0);
+  WriteTextFileAtomically(dir / "r.json", R"({"info": {}, "stats": {"x": 1}})");
+  ASSERT_EQ(
+      RunCli("table " + Q(dir / "r.json") + " --digits 3 --columns x --out " + Q(dir / "t.md"))
+          .status,
+      0);
+  const nlohmann::json table = nlohmann::json::parse(ReadTextFile(dir / "t.json"))["info"];
+  EXPECT_EQ(table["options"],
+            (nlohmann::json{{"format", "md"}, {"columns", {"x"}}, {"significant_digits", 3}}));
 }
 
 // --version prints the CMake project version (core/run_record.h's CodedvoVersion, the one in

@@ -11,6 +11,7 @@
 #include "evaluator/plots.h"
 #include "evaluator/result_table.h"
 #include "evaluator/trajectory_metrics.h"
+#include "tests/option_table_test_util.h"
 #include "tests/test_util.h"
 
 namespace codedvo {
@@ -78,6 +79,50 @@ TEST(EvaluatorOptions, EnumTablesRoundTripAndListTheNames) {
   EXPECT_EQ(ErrorOf([] { ParseRpeDeltaUnit("m"); }), "delta_unit 'm' is not one of f, s");
   EXPECT_EQ(ErrorOf([] { ParseDatasetKind("nyu"); }),
             "dataset kind 'nyu' is not one of auto, sequence, tum, icl-nuim, codedvo");
+}
+
+// Each options struct binds its fields once (Table()): their JSON keys are the run records'
+// (flat, the nested association and metrics options included), read back strictly.
+TEST(EvaluatorOptions, TablesRoundTripTheirJsonAndNameUnknownKeys) {
+  AssociationOptions association;
+  association.offset_s = 0.5;
+  testing::ExpectJsonRoundTrip(AssociationOptions::Table(), association);
+  AteOptions ate;
+  ate.align = AlignmentMode::kSim3;
+  ate.association.max_diff_s = 0.01;
+  testing::ExpectJsonRoundTrip(AteOptions::Table(), ate);
+  EXPECT_EQ(AteOptions::Table().ToJson(ate),
+            (nlohmann::json{{"align", "sim3"}, {"max_diff_s", 0.01}, {"offset_s", 0.0}}));
+  RpeOptions rpe;
+  rpe.delta = 2.5;
+  rpe.delta_unit = RpeDeltaUnit::kSeconds;
+  rpe.all_pairs = true;
+  rpe.rel_tolerance = 0.2;
+  testing::ExpectJsonRoundTrip(RpeOptions::Table(), rpe);
+  EXPECT_EQ(RpeOptions::Table().ToJson(rpe)["delta_unit"], "s");
+  DepthMetricOptions metrics;
+  metrics.near_limit_m = 2.0;
+  testing::ExpectJsonRoundTrip(DepthMetricOptions::Table(), metrics);
+  DepthEvalOptions depth;
+  depth.metrics.max_depth_m = 10.0;
+  depth.pred_depth_scale = 5000.0;
+  testing::ExpectJsonRoundTrip(DepthEvalOptions::Table(), depth);
+  EXPECT_EQ(DepthEvalOptions::Table().ToJson(depth)["max_depth_m"], 10.0);
+  TableOptions table;
+  table.format = TableFormat::kLatex;
+  table.columns = {"ate_rmse", "association.matched"};
+  testing::ExpectJsonRoundTrip(TableOptions::Table(), table);
+  TrajectoryPlotOptions plot;
+  plot.title = "livingroom";
+  testing::ExpectJsonRoundTrip(TrajectoryPlotOptions::Table(), plot);
+  DepthGridOptions grid;
+  grid.tile_width_px = 128;
+  testing::ExpectJsonRoundTrip(DepthGridOptions::Table(), grid);
+  // A bad enum name is an error naming the key.
+  EXPECT_EQ(ErrorOf([&] {
+              RpeOptions::Table().ReadJson({{"delta_unit", "m"}}, "r.json", &rpe);
+            }),
+            "r.json: key 'delta_unit': delta_unit 'm' is not one of f, s");
 }
 
 }  // namespace
