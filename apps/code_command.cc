@@ -37,6 +37,7 @@ struct CodeFlags {
   std::string dataset, out_dir;
   std::string format = "png";
   bool overwrite = false;
+  bool keep_going = false;
   std::string code_config;
   std::string fft_planning = "auto";
   int threads = 0;
@@ -108,6 +109,31 @@ void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandCon
               bank.DepthCount(), f.out.c_str(), record_path.string().c_str());
 }
 
+// The batch's summary on stdout or, if frames failed, one error line (exit 1) naming the first
+// failure and the run record (written already) that lists them all.
+void PrintBatchSummary(const optics::BatchCodeResult& result, double seconds,
+                       const fs::path& record_path) {
+  if (!result.failures.empty()) {
+    const optics::FrameFailure& first = result.failures.front();
+    throw Error(first.error + " (frame " + first.frame + "; " +
+                std::to_string(result.failures.size()) + " frame(s) failed" +
+                (result.frames_not_attempted > 0
+                     ? ", " + std::to_string(result.frames_not_attempted) +
+                           " not attempted: rerun to resume, or add --keep-going"
+                     : "") +
+                "; " + record_path.string() + " lists them)");
+  }
+  std::printf("codedvo code: %s layout, %d frames: %d coded, %d already done",
+              result.layout.c_str(), result.frames_total, result.frames_coded,
+              result.frames_skipped);
+  if (result.frames_redone > 0)
+    std::printf(" (%d broken outputs coded again)", result.frames_redone);
+  if (result.temporaries_removed > 0)
+    std::printf(", %d stale temporaries removed", result.temporaries_removed);
+  std::printf(" (%.2f s)\nwrote %s/\nwrote %s\n", seconds, result.folder.string().c_str(),
+              record_path.string().c_str());
+}
+
 void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandContext& context) {
   Ensure(f.rgb.empty() && f.depth.empty() && f.layers.empty() && f.out.empty(),
          "code: --dataset cannot be combined with --rgb, --depth, --layers or --out");
@@ -117,6 +143,7 @@ void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandCont
   batch.out_dir = f.out_dir;
   batch.format = f.format;
   batch.overwrite = f.overwrite;
+  batch.keep_going = f.keep_going;
   batch.threads = f.threads;
   batch.depth_scale = f.options->Given("depth_scale") ? options.depth_scale : 0.0;
   batch.fft_planning = optics::ParseFftPlanning(f.fft_planning);
@@ -139,12 +166,7 @@ void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandCont
   record.stats["seconds_with_bank"] = seconds;
   const fs::path record_path = result.folder.string() + ".json";
   WriteRunRecord(record_path, context.command_line, record);
-  std::printf(
-      "codedvo code: %s layout, %d frames: %d coded, %d already done (%.2f s)\n"
-      "wrote %s/\nwrote %s\n",
-      result.layout.c_str(), result.frames_total, result.frames_coded,
-      result.frames_total - result.frames_coded, seconds, result.folder.string().c_str(),
-      record_path.string().c_str());
+  PrintBatchSummary(result, seconds, record_path);
 }
 
 // Single mode: one frame's inputs and output.
@@ -184,7 +206,11 @@ void AddBatchFlags(CLI::App* command, CodeFlags* f) {
       ->check(CLI::IsMember({"png", "exr", "npy"}))
       ->capture_default_str();
   command->add_flag("--overwrite", f->overwrite,
-                    "batch mode: recode frames whose output exists (default: skip them)");
+                    "batch mode: recode frames whose output exists (default: skip those that "
+                    "decode completely; broken ones are coded again)");
+  command->add_flag("--keep-going", f->keep_going,
+                    "batch mode: after a frame fails, code the others; the run record lists the "
+                    "failed frames and the command still exits 1");
 }
 
 }  // namespace

@@ -1,6 +1,10 @@
 #include "core/atomic_file.h"
 
+#include <signal.h>
 #include <unistd.h>
+
+#include <cctype>
+#include <cerrno>
 
 #include <chrono>
 #include <fstream>
@@ -22,7 +26,37 @@ std::filesystem::path TempSibling(const std::filesystem::path& target) {
   return target.parent_path() / name.str();
 }
 
+// The writer's pid in a temporary's name ".<stem>.tmp-<pid>-<thread>-<tick><ext>", or 0 if the
+// name is not a temporary's.
+pid_t TemporaryOwner(const std::string& name) {
+  const size_t tag = name.rfind(".tmp-");
+  if (name.empty() || name[0] != '.' || tag == std::string::npos) return 0;
+  size_t end = tag + 5;
+  pid_t pid = 0;
+  while (end < name.size() && std::isdigit(static_cast<unsigned char>(name[end])) && pid < 1 << 22)
+    pid = pid * 10 + (name[end++] - '0');
+  return end < name.size() && name[end] == '-' ? pid : 0;
+}
+
+bool ProcessRuns(pid_t pid) {
+  return kill(pid, 0) == 0 || errno == EPERM;  // EPERM: it runs, as another user.
+}
+
 }  // namespace
+
+int RemoveStaleTemporaries(const std::filesystem::path& folder) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec)) return 0;
+  int removed = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    const pid_t owner = TemporaryOwner(entry.path().filename().string());
+    if (owner <= 0 || owner == getpid() || ProcessRuns(owner)) continue;
+    if (!std::filesystem::remove(entry.path(), ec) && ec)
+      ThrowFileError(entry.path(), "cannot remove stale temporary file: " + ec.message());
+    ++removed;
+  }
+  return removed;
+}
 
 void WriteFileAtomically(const std::filesystem::path& target,
                          const std::function<void(const std::filesystem::path& temp)>& write) {

@@ -15,6 +15,12 @@ namespace codedvo {
 void WriteFileAtomically(const std::filesystem::path& target,
                          const std::function<void(const std::filesystem::path& temp)>& write);
 
+// Removes the temporaries (".<stem>.tmp-<pid>-...", TempSibling's names) in folder left by
+// processes of this machine that no longer run: a kill -9 during a write leaves one behind.
+// Temporaries of live processes, this one included, stay. Returns how many were removed; a
+// missing folder has none. Throws naming the file if one cannot be removed.
+int RemoveStaleTemporaries(const std::filesystem::path& folder);
+
 // Writes text to target atomically.
 void WriteTextFileAtomically(const std::filesystem::path& target, const std::string& text);
 

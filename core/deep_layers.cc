@@ -287,6 +287,17 @@ DeepLayers ReadDeepLayers(const fs::path& path) {
   return ReadDeepFile(path, true);
 }
 
+std::string DeepLayersFileProblem(const fs::path& path, int width, int height) {
+  try {
+    const DeepLayers layers = ReadDeepLayers(path);
+    if (layers.width == width && layers.height == height) return "";
+    return path.string() + ": is " + SizeText(layers.width, layers.height) + ", expected " +
+           SizeText(width, height);
+  } catch (const Error& e) {
+    return e.what();
+  }
+}
+
 DeepLayers ReadDeepLayersHeader(const fs::path& path) {
   return ReadDeepFile(path, false);
 }

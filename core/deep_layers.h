@@ -59,6 +59,10 @@ void WriteDeepLayers(const std::filesystem::path& path, const DeepLayers& layers
 // CheckDeepLayers.
 DeepLayers ReadDeepLayers(const std::filesystem::path& path);
 
+// Why a deep layer file written earlier cannot be trusted (resume), or "" if it can: it must
+// read and check completely (ReadDeepLayers) and be width x height.
+std::string DeepLayersFileProblem(const std::filesystem::path& path, int width, int height);
+
 // The header alone (size, layer depths, guard band; no samples), with the same checks.
 DeepLayers ReadDeepLayersHeader(const std::filesystem::path& path);
 

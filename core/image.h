@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 namespace codedvo {
@@ -33,5 +34,10 @@ struct Image {
 // The image without a border of border_px pixels on every side (a guard band). Throws
 // codedvo::Error unless 0 <= border_px and the image is wider and taller than 2 border_px.
 Image CropBorder(const Image& image, int border_px);
+
+// "WxH", as messages write sizes.
+inline std::string SizeText(int width, int height) {
+  return std::to_string(width) + "x" + std::to_string(height);
+}
 
 }  // namespace codedvo

@@ -179,6 +179,17 @@ Image ReadImage(const std::filesystem::path& path, ImageFileInfo* info) {
   ThrowFileError(path, "unsupported image extension '" + ext + "' (use .png, .exr or .npy)");
 }
 
+std::string ImageFileProblem(const std::filesystem::path& path, int width, int height) {
+  try {
+    const Image image = ReadImage(path);
+    if (image.width == width && image.height == height) return "";
+    return path.string() + ": is " + SizeText(image.width, image.height) + ", expected " +
+           SizeText(width, height);
+  } catch (const Error& e) {
+    return e.what();
+  }
+}
+
 void ReadImageSize(const std::filesystem::path& path, int* width, int* height) {
   const std::string ext = LowerExtension(path);
   if (ext != ".png" && ext != ".exr") {

@@ -49,6 +49,11 @@ struct ImageWriteOptions {
 void WriteImage(const std::filesystem::path& path, const Image& image,
                 const ImageWriteOptions& options = {});
 
+// Why an image file written earlier cannot be trusted (resume), or "" if it can: it must
+// decode completely (.png, .exr, .npy) and be width x height (channels are not checked). A file
+// truncated or damaged after its atomic write fails here; a missing one gives "file not found".
+std::string ImageFileProblem(const std::filesystem::path& path, int width, int height);
+
 // Lower-case extension with the dot, e.g. ".png".
 std::string LowerExtension(const std::filesystem::path& path);
 

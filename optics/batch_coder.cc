@@ -1,12 +1,15 @@
 #include "optics/batch_coder.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <mutex>
 #include <vector>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/image_io.h"
 #include "core/parallel.h"
 #include "core/progress.h"
 #include "core/sequence_folder.h"
@@ -45,6 +48,7 @@ void BatchCodeOptions::Check() const {
 nlohmann::json BatchCodeOptions::ToJson() const {
   return {{"format", format},
           {"overwrite", overwrite},
+          {"keep_going", keep_going},
           {"threads", ResolveThreadCount(threads)},
           {"fft_planning", FftPlanningName(fft_planning)}};
 }
@@ -63,9 +67,17 @@ nlohmann::json BatchCodeResult::StatsJson() const {
   nlohmann::json by_size = nlohmann::json::object();
   for (const auto& [size, frames] : frame_times.frames_by_fft_size)
     by_size[std::to_string(size)] = frames;
+  nlohmann::json failed = nlohmann::json::array();
+  for (const FrameFailure& f : failures)
+    failed.push_back({{"frame", f.frame}, {"error", f.error}});
   return {{"frames_total", frames_total},
           {"frames_coded", frames_coded},
-          {"frames_skipped", frames_total - frames_coded},
+          {"frames_skipped", frames_skipped},
+          {"frames_redone", frames_redone},
+          {"frames_failed", static_cast<int>(failures.size())},
+          {"frames_not_attempted", frames_not_attempted},
+          {"failures", failed},
+          {"temporaries_removed", temporaries_removed},
           {"fft_size", fft_size},
           {"frames_by_fft_size", by_size},
           {"seconds", seconds},
@@ -91,6 +103,70 @@ void CheckLayerDepths(const RgbdDataset& dataset, const PsfBank& bank) {
   }
 }
 
+namespace {
+
+// The frames still to code: those without an output, or (resume) whose output does not decode
+// as expected_width x expected_height; the latter are counted in frames_redone. Verification
+// runs on threads, as it decodes every existing output.
+std::vector<const RgbdFrameFiles*> FramesToCode(const RgbdDataset& dataset,
+                                                const BatchCodeOptions& options, int expected_width,
+                                                int expected_height, BatchCodeResult* result) {
+  const std::string ext = "." + options.format;
+  const int count = static_cast<int>(dataset.frames.size());
+  std::vector<char> state(count, 0);  // 0: code, 1: done, 2: broken (code again).
+  ParallelFor(count, options.threads, [&](int i, int) {
+    const fs::path out = result->folder / (dataset.frames[i].stem + ext);
+    if (options.overwrite || !fs::exists(out)) return;
+    state[i] = ImageFileProblem(out, expected_width, expected_height).empty() ? 1 : 2;
+  });
+  std::vector<const RgbdFrameFiles*> todo;
+  for (int i = 0; i < count; ++i) {
+    result->frames_skipped += state[i] == 1;
+    result->frames_redone += state[i] == 2;
+    if (state[i] != 1) todo.push_back(&dataset.frames[i]);
+  }
+  return todo;
+}
+
+// Codes the frames of todo on threads. A frame that throws is recorded in result->failures;
+// unless keep_going, no frame starts after a failure.
+void CodeFrames(const CodedImageSimulator& simulator, const PsfBank& bank,
+                const RgbdDataset& dataset, const std::vector<const RgbdFrameFiles*>& todo,
+                const BatchCodeOptions& options, const CodeFrameOptions& frame_options,
+                BatchCodeResult* result) {
+  const bool layered = frame_options.simulation.model == CodingModel::kLayered;
+  const int threads = ResolveThreadCount(options.threads);
+  const int count = static_cast<int>(todo.size());
+  const int frame_threads = std::min(threads, count);
+  const int within = std::max(1, threads / frame_threads);
+  ProgressBar progress("code " + result->folder.filename().string(), count, options.progress);
+  std::mutex mutex;
+  std::atomic<bool> stop{false};
+  ParallelFor(count, frame_threads, [&](int i, int) {
+    if (stop) return;
+    const RgbdFrameFiles& frame = *todo[i];
+    try {
+      const CodeFrameTimes times =
+          CodeFrame(simulator, bank, FilesOf(dataset, frame, layered), frame_options,
+                    result->folder / (frame.stem + "." + options.format), within);
+      std::lock_guard<std::mutex> lock(mutex);
+      result->frame_times += times;
+      ++result->frames_coded;
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mutex);
+      result->failures.push_back({frame.stem, e.what()});
+      if (!options.keep_going) stop = true;
+    }
+    progress.Advance();
+  });
+  std::sort(result->failures.begin(), result->failures.end(),
+            [](const FrameFailure& a, const FrameFailure& b) { return a.frame < b.frame; });
+  result->frames_not_attempted =
+      count - result->frames_coded - static_cast<int>(result->failures.size());
+}
+
+}  // namespace
+
 BatchCodeResult CodeDataset(const PsfBank& bank, const BatchCodeOptions& options,
                             CodeFrameOptions frame_options) {
   options.Check();
@@ -105,41 +181,26 @@ BatchCodeResult CodeDataset(const PsfBank& bank, const BatchCodeOptions& options
   const fs::path root = options.out_dir.empty() ? options.dataset : options.out_dir;
   result.folder =
       root / CodedFolderName(bank.DepthCount(), CodingModelName(frame_options.simulation.model));
-  const std::string ext = "." + options.format;
-  std::vector<const RgbdFrameFiles*> todo;
-  for (const RgbdFrameFiles& frame : dataset.frames) {
+  for (const RgbdFrameFiles& frame : dataset.frames)
     result.layer_stacks += !frame.layers.empty();
-    if (options.overwrite || !fs::exists(result.folder / (frame.stem + ext)))
-      todo.push_back(&frame);
-  }
-  result.frames_coded = static_cast<int>(todo.size());
-  if (todo.empty()) return result;
-  frame_options.simulation.measure_plans = MeasurePlans(options.fft_planning, result.frames_coded);
-  if (layered && result.layer_stacks > 0) CheckLayerDepths(dataset, bank);
-  const CodeFrameFiles first = FilesOf(dataset, *todo[0], layered);
-  result.radiance = FrameInputName(ChooseFrameInput(first, frame_options));
+  if (result.frames_total == 0) return result;
+  result.temporaries_removed = RemoveStaleTemporaries(result.folder);
+  const CodeFrameFiles first = FilesOf(dataset, dataset.frames[0], layered);
+  const FrameInput input = ChooseFrameInput(first, frame_options);
   int width = 0, height = 0;
   ReadFrameSize(first, frame_options, &width, &height);
+  const int crop = input == FrameInput::kLayers ? 2 * first.guard_px : 0;
+  const std::vector<const RgbdFrameFiles*> todo =
+      FramesToCode(dataset, options, width - crop, height - crop, &result);
+  if (todo.empty()) return result;
+  frame_options.simulation.measure_plans =
+      MeasurePlans(options.fft_planning, static_cast<int>(todo.size()));
+  if (layered && result.layer_stacks > 0) CheckLayerDepths(dataset, bank);
+  result.radiance = FrameInputName(input);
   const CodedImageSimulator simulator(bank, width, height, frame_options.simulation);
   result.fft_size = simulator.fft_size();
-  const int threads = ResolveThreadCount(options.threads);
-  const int frame_threads = std::min(threads, result.frames_coded);
-  const int within = std::max(1, threads / frame_threads);
   fs::create_directories(result.folder);
-  ProgressBar progress("code " + result.folder.filename().string(), result.frames_coded,
-                       options.progress);
-  std::mutex times_mutex;
-  ParallelFor(result.frames_coded, frame_threads, [&](int i, int) {
-    const RgbdFrameFiles& frame = *todo[i];
-    const CodeFrameTimes times =
-        CodeFrame(simulator, bank, FilesOf(dataset, frame, layered), frame_options,
-                  result.folder / (frame.stem + ext), within);
-    {
-      std::lock_guard<std::mutex> lock(times_mutex);
-      result.frame_times += times;
-    }
-    progress.Advance();
-  });
+  CodeFrames(simulator, bank, dataset, todo, options, frame_options, &result);
   result.seconds = SecondsSince(start);
   return result;
 }

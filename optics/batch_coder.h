@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -45,7 +46,9 @@ struct BatchCodeOptions {
   std::filesystem::path dataset;  // The RGB-D folder to code.
   std::filesystem::path out_dir;  // Receives Codedphasecam-<D><Model>/; empty: dataset itself.
   std::string format = "png";     // Output format: "png", "exr" or "npy".
-  bool overwrite = false;         // Recode frames whose output exists (default: skip them).
+  bool overwrite = false;         // Recode frames whose output exists (default: skip those that
+                                  // decode as expected; broken ones are coded again).
+  bool keep_going = false;        // After a frame fails, code the rest (default: start no more).
   int threads = 0;                // Threads in all; 0: all cores.
   double depth_scale = 0.0;       // > 0: integer depth PNGs hold metres x this (overrides the
                                   // layout's 5000 or 1000).
@@ -57,14 +60,25 @@ struct BatchCodeOptions {
   nlohmann::json ToJson() const;
 };
 
+// A frame that could not be coded, and why.
+struct FrameFailure {
+  std::string frame;  // Its stem.
+  std::string error;  // The error's one line, naming the file at fault.
+};
+
 // What a batch did, for its run record.
 struct BatchCodeResult {
-  std::filesystem::path folder;   // The coded folder written.
-  std::string layout;             // The dataset's layout (core/rgbd_frames.h).
-  std::string radiance = "none";  // FrameInputName of the coded frames ("none" if none coded).
-  int frames_total = 0;           // Frames in the dataset.
-  int frames_coded = 0;           // Frames coded by this run.
-  int layer_stacks = 0;           // Frames with a layers/ file.
+  std::filesystem::path folder;        // The coded folder written.
+  std::string layout;                  // The dataset's layout (core/rgbd_frames.h).
+  std::string radiance = "none";       // FrameInputName of the coded frames ("none" if none coded).
+  int frames_total = 0;                // Frames in the dataset.
+  int frames_coded = 0;                // Frames coded by this run.
+  int frames_skipped = 0;              // Frames whose output existed and decoded as expected.
+  int frames_redone = 0;               // Frames whose output existed but was broken: coded again.
+  int frames_not_attempted = 0;        // Frames left after a failure (without keep_going).
+  int temporaries_removed = 0;         // Stale temporaries of killed runs removed from the folder.
+  std::vector<FrameFailure> failures;  // Frames that failed, by stem.
+  int layer_stacks = 0;                // Frames with a layers/ file.
   int fft_size = 0;            // Tile FFT size N0 (0 if no frame was coded); frame_times says which
                                // size each frame took.
   double depth_scale = 0.0;    // The integer depth-PNG scale used.
@@ -81,9 +95,12 @@ struct BatchCodeResult {
 void CheckLayerDepths(const RgbdDataset& dataset, const PsfBank& bank);
 
 // Codes the dataset with the bank. frame_options.depth_scale is replaced by the dataset's (or
-// the override). Throws naming the file at fault (a missing or corrupt frame, mismatched sizes,
-// layers rendered for other depths); frames already written stay valid (each is written
-// atomically).
+// the override). Resume: a frame whose output exists is skipped only if the output decodes
+// completely at the expected size; stale temporaries of killed runs are removed first. A frame
+// that fails (a missing or corrupt input, a mismatched size) goes into result.failures, and
+// unless options.keep_going no further frame starts; frames written stay valid (each is written
+// atomically). Throws for what stops the whole batch: the dataset cannot be listed, the first
+// frame's size cannot be read, layers rendered for other depths.
 BatchCodeResult CodeDataset(const PsfBank& bank, const BatchCodeOptions& options,
                             CodeFrameOptions frame_options);
 

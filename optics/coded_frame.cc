@@ -14,10 +14,6 @@
 namespace codedvo::optics {
 namespace {
 
-std::string SizeText(int width, int height) {
-  return std::to_string(width) + "x" + std::to_string(height);
-}
-
 // linear/<stem>.exr cropped by guard_px per side to depth's size. Throws naming the file if it
 // is not a float image, does not fit, or holds negative or non-finite radiance.
 Image ReadLinearRadiance(const std::filesystem::path& path, int guard_px, const Image& depth) {

@@ -385,6 +385,71 @@ TEST_F(CodeCli, BadInputNamesTheFileAndWritesNothing) {
                 data / "Codedphasecam-27Linear" / "3.png");
 }
 
+// Resume trusts only outputs that decode: one truncated to 100 bytes and one empty are coded
+// again (and counted); temporaries of a killed run are removed, those of a live process kept.
+TEST_F(CodeCli, BatchResumeRedoesBrokenOutputsAndRemovesStaleTemporaries) {
+  const fs::path data = MakeRgbdFolder(dir_ / "seq", {"1", "2", "3"}, ".exr", 1);
+  ASSERT_EQ(RunCli("code --dataset " + data.string() + Bank()).status, 0);
+  const fs::path folder = data / "Codedphasecam-27Linear";
+  const Image good = ReadImage(folder / "1.png");
+  fs::resize_file(folder / "1.png", 100);
+  fs::resize_file(folder / "2.png", 0);
+  const pid_t dead = fork();  // A pid that no longer runs: a child that exited and was reaped.
+  if (dead == 0) _exit(0);
+  waitpid(dead, nullptr, 0);
+  const fs::path stale = folder / (".3.tmp-" + std::to_string(dead) + "-1-2.png");
+  const fs::path live = folder / (".3.tmp-" + std::to_string(getpid()) + "-1-2.png");
+  WriteText(stale, "half a frame");
+  WriteText(live, "in flight");
+  const CliResult r = RunCli("code --dataset " + data.string() + Bank());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("2 coded, 1 already done (2 broken outputs coded again), 1 stale "
+                          "temporaries removed"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(ReadImage(folder / "1.png").pixels, good.pixels);
+  EXPECT_EQ(ReadImage(folder / "2.png").width, kW);
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(live));
+  const nlohmann::json stats = ReadRecord(data / "Codedphasecam-27Linear.json")["stats"];
+  EXPECT_EQ(stats["frames_redone"], 2);
+  EXPECT_EQ(stats["frames_skipped"], 1);
+  EXPECT_EQ(stats["temporaries_removed"], 1);
+}
+
+// A bad frame: the run record is written with the failure. Without --keep-going no frame starts
+// after it (one thread: frames 1, 2 coded, 3 fails, 4 not attempted); with it the rest are coded.
+// Either way the command exits 1 with one line naming the file and the record.
+TEST_F(CodeCli, BatchFailureWritesTheRecordAndKeepGoingCodesTheRest) {
+  const fs::path data = MakeRgbdFolder(dir_ / "seq", {"1", "2", "3", "4"}, ".exr", 1);
+  Image bad = DepthRamp();
+  bad.At(2, 2) = -1.0f;
+  WriteDepth(data / "depth" / "3.exr", bad, 1);
+  const fs::path record = data / "Codedphasecam-27Linear.json";
+  CliResult r = RunCli("code --dataset " + data.string() + " --threads 1" + Bank());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.output.find('\n'), r.output.size() - 1) << r.output;
+  EXPECT_NE(r.output.find("3.exr: 1 of 480 depth values are invalid"), std::string::npos);
+  EXPECT_NE(r.output.find("(frame 3; 1 frame(s) failed, 1 not attempted"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find(record.string() + " lists them"), std::string::npos) << r.output;
+  nlohmann::json stats = ReadRecord(record)["stats"];
+  EXPECT_EQ(stats["frames_coded"], 2);
+  EXPECT_EQ(stats["frames_failed"], 1);
+  EXPECT_EQ(stats["frames_not_attempted"], 1);
+  EXPECT_EQ(stats["failures"][0]["frame"], "3");
+  EXPECT_FALSE(fs::exists(data / "Codedphasecam-27Linear" / "4.png"));
+  r = RunCli("code --dataset " + data.string() + " --threads 1 --keep-going" + Bank());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("(frame 3; 1 frame(s) failed; "), std::string::npos) << r.output;
+  stats = ReadRecord(record)["stats"];
+  EXPECT_EQ(stats["frames_coded"], 1);  // Frame 4; 1 and 2 were done.
+  EXPECT_EQ(stats["frames_skipped"], 2);
+  EXPECT_EQ(stats["frames_not_attempted"], 0);
+  EXPECT_TRUE(fs::exists(data / "Codedphasecam-27Linear" / "4.png"));
+  EXPECT_FALSE(fs::exists(data / "Codedphasecam-27Linear" / "3.png"));
+}
+
 // The enum flags allow exactly the names of the enums' tables (optics headers).
 TEST_F(CodeCli, EnumFlagsAllowTheTableNames) {
   const std::pair<const char*, const char*> cases[] = {
