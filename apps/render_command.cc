@@ -101,6 +101,8 @@ RunRecord RenderRecord(const RenderFlags& f, const RenderRun& run,
                   {"shard_frames", stats.shard_frames},
                   {"rendered", stats.rendered},
                   {"skipped", stats.skipped},
+                  {"redone", stats.redone},
+                  {"temporaries_removed", stats.temporaries_removed},
                   {"seconds", stats.seconds},
                   {"seconds_per_frame", stats.rendered ? stats.seconds / stats.rendered : 0.0},
                   {"rays", stats.rays},
@@ -152,11 +154,14 @@ void RunRender(const RenderFlags& f, const CommandContext& context) {
                                : "render_shard_" + std::to_string(seq.shard_index) + "_of_" +
                                      std::to_string(seq.shard_count) + ".json";
   WriteRunRecord(seq.out_dir / name, context.command_line, record);
-  if (!f.quiet)
-    std::printf("rendered %d frame(s), skipped %d, shard %s: %s (%.2f s/frame, %.1f Mrays/s)\n",
-                stats.rendered, stats.skipped, f.shard.c_str(), seq.out_dir.string().c_str(),
-                stats.rendered ? stats.seconds / stats.rendered : 0.0,
-                stats.seconds > 0 ? stats.rays / stats.seconds / 1e6 : 0.0);
+  if (f.quiet) return;
+  std::printf("rendered %d frame(s), skipped %d", stats.rendered, stats.skipped);
+  if (stats.redone > 0) std::printf(" (%d broken frames rendered again)", stats.redone);
+  if (stats.temporaries_removed > 0)
+    std::printf(", %d stale temporaries removed", stats.temporaries_removed);
+  std::printf(", shard %s: %s (%.2f s/frame, %.1f Mrays/s)\n", f.shard.c_str(),
+              seq.out_dir.string().c_str(), stats.rendered ? stats.seconds / stats.rendered : 0.0,
+              stats.seconds > 0 ? stats.rays / stats.seconds / 1e6 : 0.0);
 }
 
 // The scene and trajectory: where the frames come from.

@@ -32,15 +32,61 @@ void WriteRgb(const fs::path& path, const Image& linear, int guard_px, double ex
   WriteImage(path, exposed, options);
 }
 
-std::vector<fs::path> FramePaths(const SequenceFolder& folder, const std::string& stem,
-                                 bool layers) {
-  std::vector<fs::path> paths;
-  if (layers) paths.push_back(folder.Layers(stem));
-  paths.push_back(folder.Linear(stem));
-  paths.push_back(folder.DepthExr(stem));
-  paths.push_back(folder.DepthPng(stem));
-  paths.push_back(folder.Rgb(stem));
-  return paths;
+// One file of a frame and the size it must decode at.
+struct FrameFile {
+  fs::path path;
+  int width;
+  int height;
+  bool deep;  // layers/: a deep file.
+};
+
+// The files of frame stem: the guard-padded linear/ and layers/, the camera-sized rgb/, depth/.
+std::vector<FrameFile> FrameFiles(const SequenceFolder& folder, const std::string& stem,
+                                  bool layers, const PinholeCamera& camera) {
+  const int w = camera.width, h = camera.height;
+  const int pw = camera.RenderWidth(), ph = camera.RenderHeight();
+  std::vector<FrameFile> files = {{folder.Linear(stem), pw, ph, false},
+                                  {folder.DepthExr(stem), w, h, false},
+                                  {folder.DepthPng(stem), w, h, false},
+                                  {folder.Rgb(stem), w, h, false}};
+  if (layers) files.push_back({folder.Layers(stem), pw, ph, true});
+  return files;
+}
+
+// Why one of files cannot be trusted ("" if all decode completely at their sizes).
+std::string FrameProblem(const std::vector<FrameFile>& files) {
+  for (const FrameFile& f : files) {
+    const std::string problem = f.deep ? DeepLayersFileProblem(f.path, f.width, f.height)
+                                       : ImageFileProblem(f.path, f.width, f.height);
+    if (!problem.empty()) return problem;
+  }
+  return "";
+}
+
+// This shard's frames to render; with resume, frames whose files all decode are skipped and
+// broken ones counted as redone, after the temporaries of killed runs are removed.
+std::vector<int> FramesToRender(const SequenceFolder& folder, const PinholeCamera& camera,
+                                bool layers, const SequenceOptions& options, SequenceStats* stats) {
+  if (options.resume) {
+    for (const fs::path& sub : {folder.root / kRgbFolder, folder.root / kLinearFolder,
+                                folder.root / kDepthFolder, folder.root / kLayersFolder})
+      stats->temporaries_removed += RemoveStaleTemporaries(sub);
+  }
+  std::vector<int> todo;
+  for (int i = options.shard_index; i < stats->frames; i += options.shard_count) {
+    ++stats->shard_frames;
+    const std::vector<FrameFile> files = FrameFiles(folder, FrameStem(i), layers, camera);
+    if (options.resume && std::all_of(files.begin(), files.end(),
+                                      [](const FrameFile& f) { return fs::exists(f.path); })) {
+      if (FrameProblem(files).empty()) {
+        ++stats->skipped;
+        continue;
+      }
+      ++stats->redone;  // A file truncated or damaged after it was written: render again.
+    }
+    todo.push_back(i);
+  }
+  return todo;
 }
 
 void WriteFrame(const SequenceFolder& folder, const std::string& stem, const RenderedFrame& f,
@@ -108,19 +154,7 @@ SequenceStats RenderSequence(const PathTracer& tracer, const PinholeCamera& came
 
   SequenceStats stats;
   stats.frames = static_cast<int>(poses.size());
-  std::vector<int> todo;
-  for (int i = options.shard_index; i < stats.frames; i += options.shard_count) {
-    ++stats.shard_frames;
-    if (options.resume) {
-      const auto paths = FramePaths(folder, FrameStem(i), layers);
-      if (std::all_of(paths.begin(), paths.end(),
-                      [](const fs::path& p) { return fs::exists(p); })) {
-        ++stats.skipped;
-        continue;
-      }
-    }
-    todo.push_back(i);
-  }
+  const std::vector<int> todo = FramesToRender(folder, camera, layers, options, &stats);
   stats.depth =
       DepthStatistics(options.statistics_depths_m.empty() ? tracer.options().layer_depths_m
                                                           : options.statistics_depths_m);

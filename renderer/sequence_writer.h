@@ -1,7 +1,8 @@
 // Sequence folders (core/sequence_folder.h, docs/design.md and renderer/README.md): renders the
 // frames of one shard of a trajectory and writes every file atomically (temp + rename), so a killed
 // run loses at most the frames in flight and --resume skips the complete ones. A frame is complete
-// when all of its files exist; rgb/NNNNNN.png is written last.
+// when all of its files exist and decode completely at their sizes; --resume renders a frame with
+// a broken file again and removes the temporaries killed runs left.
 #pragma once
 
 #include <cstdint>
@@ -40,9 +41,12 @@ struct SequenceStats {
   int frames = 0;        // Frames in the whole sequence.
   int shard_frames = 0;  // Frames of this shard.
   int rendered = 0;      // Frames rendered by this run.
-  int skipped = 0;       // Frames skipped by --resume.
-  double seconds = 0.0;  // Wall time spent rendering.
-  uint64_t rays = 0;     // Rays traced.
+  int skipped = 0;       // Frames skipped by --resume (every file decodes at its size).
+  int redone = 0;        // Frames --resume found broken (a file truncated or damaged): rendered
+                         // again, and counted in rendered too.
+  int temporaries_removed = 0;  // Stale temporaries of killed runs removed by --resume.
+  double seconds = 0.0;         // Wall time spent rendering.
+  uint64_t rays = 0;            // Rays traced.
   // Depth of the frames rendered by this run, W x H as depth/ holds it (guard band left out).
   DepthStatistics depth;
 };

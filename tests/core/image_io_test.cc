@@ -2,6 +2,8 @@
 #include "core/atomic_file.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <thread>
 
@@ -188,6 +190,32 @@ TEST(DepthIo, Png16UsesTheScaleAndExrUsesChannelZ) {
   // An 8-bit PNG is no depth map.
   WriteImage(dir / "rgb.png", Ramp(4, 1, 1));
   EXPECT_THROW(ReadDepth(dir / "rgb.png", 1000.0), Error);
+}
+
+}  // namespace
+}  // namespace codedvo
+
+namespace codedvo {
+namespace {
+
+// Only temporaries (".<stem>.tmp-<pid>-...") of processes that no longer run are removed.
+TEST(AtomicFile, RemoveStaleTemporariesKeepsLiveAndForeignFiles) {
+  testing::TempDir dir;
+  const pid_t dead = fork();
+  if (dead == 0) _exit(0);
+  waitpid(dead, nullptr, 0);
+  const std::string d = std::to_string(dead);
+  const std::vector<std::string> kept = {".a.tmp-" + std::to_string(getpid()) + "-1-2.png",
+                                         "a.tmp-" + d + "-1-2.png", ".a.tmp-x" + d + "-1.png",
+                                         ".hidden", "a.png"};
+  for (const std::string& name : kept)
+    WriteTextFileAtomically(dir / name, "x");
+  WriteTextFileAtomically(dir / (".a.tmp-" + d + "-1-2.png"), "x");
+  WriteTextFileAtomically(dir / (".000001.tmp-" + d + "-3-4.exr"), "x");
+  EXPECT_EQ(RemoveStaleTemporaries(dir.path()), 2);
+  for (const std::string& name : kept)
+    EXPECT_TRUE(std::filesystem::exists(dir / name)) << name;
+  EXPECT_EQ(RemoveStaleTemporaries(dir / "missing"), 0);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // Handheld trajectories, sequence folders (layout, shards, resume, guard band) and bad input
 // through `codedvo render`.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -205,6 +207,23 @@ TEST(Sequence, ShardsPartitionFramesAndResumeSkipsCompleteOnes) {
   fs::remove(dir / "rgb/000001.png");
   st = RenderSequence(tracer, f.camera, poses, o, {});
   EXPECT_EQ(st.rendered, 1);
+  EXPECT_EQ(st.redone, 0);
+  // A file truncated or emptied after its write makes its frame broken: rendered again. A
+  // temporary of a dead process goes; the folder's files are whole again.
+  fs::resize_file(dir / "linear/000002.exr", 100);
+  fs::resize_file(dir / "layers/000004.exr", 0);
+  const pid_t dead = fork();
+  if (dead == 0) _exit(0);
+  waitpid(dead, nullptr, 0);
+  const fs::path stale = dir / ("layers/.000003.tmp-" + std::to_string(dead) + "-7-9.exr");
+  WriteTextFileAtomically(stale, "half");
+  st = RenderSequence(tracer, f.camera, poses, o, {});
+  EXPECT_EQ(st.rendered, 2);
+  EXPECT_EQ(st.redone, 2);
+  EXPECT_EQ(st.skipped, 3);
+  EXPECT_EQ(st.temporaries_removed, 1);
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_EQ(ReadDeepLayers(dir / "layers/000004.exr").width, f.camera.RenderWidth());
   // Frame 1 re-rendered by another shard layout has the same pixels: shards merge by construction.
   EXPECT_EQ(ReadImage(dir / "linear/000001.exr").pixels, frame1);
 }
