@@ -19,6 +19,7 @@
 #include "apps/commands.h"
 #include "apps/flag_names.h"
 #include "apps/option_flags.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/json_fields.h"
@@ -86,7 +87,10 @@ void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandCon
   int width = 0, height = 0;
   optics::ReadFrameSize(files, options, &width, &height);
   const optics::CodedImageSimulator simulator(bank, width, height, options.simulation);
-  optics::CodeFrame(simulator, bank, files, options, f.out, f.threads);
+  AtomicFileSet outputs;  // The coded image and its record are committed together.
+  outputs.Write(f.out, [&](const fs::path& temp) {
+    optics::CodeFrame(simulator, bank, files, options, temp, f.threads);
+  });
 
   RunRecord record;
   record.stage = "code";
@@ -103,7 +107,9 @@ void RunSingle(const BankFlags& bank_flags, const CodeFlags& f, const CommandCon
                   {"fft_size", simulator.fft_size()},
                   {"seconds", SecondsSince(start)}};
   const fs::path record_path = fs::path(f.out).replace_extension(".json");
-  WriteRunRecord(record_path, context.command_line, record);
+  outputs.Write(record_path,
+                [&](const fs::path& temp) { WriteRunRecord(temp, context.command_line, record); });
+  outputs.Commit();
   std::printf("codedvo code: %s model, %dx%d, %d layers\nwrote %s\nwrote %s\n",
               optics::CodingModelName(options.simulation.model).c_str(), width, height,
               bank.DepthCount(), f.out.c_str(), record_path.string().c_str());

@@ -243,6 +243,13 @@ void RunDepth(const DepthFlags& flags, const CommandContext& context) {
   record.stage = "eval depth";
   record.label = flags.label;
   record.inputs = {{"gt", flags.gt.string()}, {"pred", flags.pred.string()}};
+  const int twins = CountExrPngTwins(flags.pred);
+  if (twins > 0) {  // A renderer depth/ folder as the prediction: say which file was read.
+    const std::string note = flags.pred.string() + ": " + std::to_string(twins) +
+                             " frames have both EXR and PNG depth; the EXR (metres) is used";
+    std::fprintf(stderr, "codedvo: note: %s\n", note.c_str());
+    record.inputs["pred_note"] = note;
+  }
   record.options = DepthEvalOptions::Table().ToJson(options);
   record.options["icl_nuim"] = flags.icl_nuim;
   record.stats = stats;

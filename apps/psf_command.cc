@@ -10,6 +10,7 @@
 
 #include "apps/bank_flags.h"
 #include "apps/commands.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/run_record.h"
@@ -17,6 +18,8 @@
 
 namespace codedvo::apps {
 namespace {
+
+namespace fs = std::filesystem;
 
 struct PsfCommandFlags {
   std::string out;
@@ -68,15 +71,19 @@ void RunPsf(const BankFlags& bank_flags, const PsfCommandFlags& flags,
   const optics::OpticsOptions options = ResolveOpticsOptions(bank_flags);
   const optics::PsfBank bank = ResolveBank(bank_flags);
 
+  // The bank, its copies and the record are committed together: a failure writes none.
+  AtomicFileSet files;
   std::vector<std::string> written;
-  optics::WritePsfBankExr(flags.out, bank);
+  files.Write(flags.out, [&](const fs::path& temp) { optics::WritePsfBankExr(temp, bank); });
   written.push_back(flags.out);
   if (!flags.npy.empty()) {
-    optics::WritePsfBankNpy(flags.npy, bank);
+    files.Write(flags.npy, [&](const fs::path& temp) { optics::WritePsfBankNpy(temp, bank); });
     written.push_back(flags.npy);
   }
   if (!flags.sheet.empty()) {
-    optics::WritePsfContactSheet(flags.sheet, bank, flags.sheet_options);
+    files.Write(flags.sheet, [&](const fs::path& temp) {
+      optics::WritePsfContactSheet(temp, bank, flags.sheet_options);
+    });
     written.push_back(flags.sheet);
   }
   RunRecord record;
@@ -90,7 +97,9 @@ void RunPsf(const BankFlags& bank_flags, const PsfCommandFlags& flags,
   record.stats = BankStats(bank);
   const std::filesystem::path record_path =
       std::filesystem::path(flags.out).replace_extension(".json");
-  WriteRunRecord(record_path, context.command_line, record);
+  files.Write(record_path,
+              [&](const fs::path& temp) { WriteRunRecord(temp, context.command_line, record); });
+  files.Commit();
   written.push_back(record_path.string());
   std::printf("codedvo psf: %d depth layers, %dx%d kernels, peak %.6g\n", bank.DepthCount(),
               bank.kernel_size, bank.kernel_size, record.stats["peak"].get<double>());

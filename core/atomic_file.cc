@@ -79,6 +79,43 @@ void WriteFileAtomically(const std::filesystem::path& target,
   }
 }
 
+AtomicFileSet::~AtomicFileSet() {
+  std::error_code ec;
+  for (const Staged& s : staged_)
+    std::filesystem::remove(s.temp, ec);
+}
+
+void AtomicFileSet::Write(const std::filesystem::path& target,
+                          const std::function<void(const std::filesystem::path& temp)>& write) {
+  std::error_code ec;
+  if (target.has_parent_path()) {
+    std::filesystem::create_directories(target.parent_path(), ec);
+    if (ec) ThrowFileError(target.parent_path(), "cannot create folder: " + ec.message());
+  }
+  staged_.push_back({TempSibling(target), target});
+  try {
+    write(staged_.back().temp);
+  } catch (const Error& e) {  // The writer names the temporary: name the target instead.
+    std::string message = e.what();
+    const std::string temp = staged_.back().temp.string();
+    for (size_t at = message.find(temp); at != std::string::npos; at = message.find(temp))
+      message.replace(at, temp.size(), target.string());
+    throw Error(message);
+  }
+}
+
+void AtomicFileSet::Commit() {
+  std::vector<Staged> staged = std::move(staged_);
+  staged_.clear();
+  for (size_t i = 0; i < staged.size(); ++i) {
+    std::error_code ec;
+    std::filesystem::rename(staged[i].temp, staged[i].target, ec);
+    if (!ec) continue;
+    staged_.assign(staged.begin() + i, staged.end());  // The destructor removes these.
+    ThrowFileError(staged[i].target, "cannot move temporary file into place: " + ec.message());
+  }
+}
+
 void WriteTextFileAtomically(const std::filesystem::path& target, const std::string& text) {
   WriteFileAtomically(target, [&](const std::filesystem::path& temp) {
     std::ofstream out(temp, std::ios::binary);

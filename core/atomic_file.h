@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace codedvo {
 
@@ -20,6 +21,32 @@ void WriteFileAtomically(const std::filesystem::path& target,
 // Temporaries of live processes, this one included, stay. Returns how many were removed; a
 // missing folder has none. Throws naming the file if one cannot be removed.
 int RemoveStaleTemporaries(const std::filesystem::path& folder);
+
+// Several outputs of one command, committed together: Write writes each to a temporary sibling
+// of its target; Commit renames them all into place. If Commit is never reached (an exception,
+// a failed write) the destructor removes the temporaries and no target is touched. The renames
+// are not one atomic step, but they start only after every file was written. Errors name the
+// target, not the temporary.
+class AtomicFileSet {
+ public:
+  AtomicFileSet() = default;
+  ~AtomicFileSet();
+  AtomicFileSet(const AtomicFileSet&) = delete;
+  AtomicFileSet& operator=(const AtomicFileSet&) = delete;
+
+  // Calls write(temp) for target's temporary (as WriteFileAtomically, without the rename).
+  void Write(const std::filesystem::path& target,
+             const std::function<void(const std::filesystem::path& temp)>& write);
+  // Renames every temporary to its target, in the order written. Throws naming the target that
+  // could not be moved (the ones before it are in place, the rest are removed).
+  void Commit();
+
+ private:
+  struct Staged {
+    std::filesystem::path temp, target;
+  };
+  std::vector<Staged> staged_;
+};
 
 // Writes text to target atomically.
 void WriteTextFileAtomically(const std::filesystem::path& target, const std::string& text);

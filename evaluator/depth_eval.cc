@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <map>
+#include <set>
 
 #include "core/depth_io.h"
 #include "core/error.h"
@@ -15,6 +16,29 @@ namespace {
 
 bool IsDepthExtension(const std::string& ext) {
   return ext == ".exr" || ext == ".png" || ext == ".npy";
+}
+
+// The depth files of a folder (not hidden), sorted.
+std::vector<std::filesystem::path> DepthFilesIn(const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file() || name.empty() || name[0] == '.') continue;
+    if (IsDepthExtension(LowerExtension(entry.path()))) files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// The stems that files hold both as .exr and as .png.
+std::set<std::string> ExrPngTwinStems(const std::vector<std::filesystem::path>& files) {
+  std::set<std::string> exr, twins;
+  for (const auto& p : files)
+    if (LowerExtension(p) == ".exr") exr.insert(p.stem().string());
+  for (const auto& p : files)
+    if (LowerExtension(p) == ".png" && exr.count(p.stem().string()))
+      twins.insert(p.stem().string());
+  return twins;
 }
 
 std::map<std::string, std::filesystem::path> ByStem(const std::vector<std::filesystem::path>& files,
@@ -70,15 +94,21 @@ std::vector<std::filesystem::path> ListDepthFiles(const std::filesystem::path& d
   if (!std::filesystem::is_directory(dir_or_file)) {
     ThrowFileError(dir_or_file, "no such depth file or folder");
   }
-  std::vector<std::filesystem::path> files;
-  for (const auto& entry : std::filesystem::directory_iterator(dir_or_file)) {
-    const std::string name = entry.path().filename().string();
-    if (!entry.is_regular_file() || name.empty() || name[0] == '.') continue;
-    if (IsDepthExtension(LowerExtension(entry.path()))) files.push_back(entry.path());
-  }
+  std::vector<std::filesystem::path> files = DepthFilesIn(dir_or_file);
   if (files.empty()) ThrowFileError(dir_or_file, "folder holds no .exr, .png or .npy depth file");
-  std::sort(files.begin(), files.end());
+  // A renderer depth/ folder holds each frame twice, metres in EXR and x 5000 in PNG: the EXR.
+  const std::set<std::string> twins = ExrPngTwinStems(files);
+  files.erase(std::remove_if(files.begin(), files.end(),
+                             [&](const std::filesystem::path& p) {
+                               return LowerExtension(p) == ".png" && twins.count(p.stem().string());
+                             }),
+              files.end());
   return files;
+}
+
+int CountExrPngTwins(const std::filesystem::path& dir) {
+  if (!std::filesystem::is_directory(dir)) return 0;
+  return static_cast<int>(ExrPngTwinStems(DepthFilesIn(dir)).size());
 }
 
 std::vector<DepthFilePair> PairDepthFiles(const std::filesystem::path& gt,

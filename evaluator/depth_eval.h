@@ -17,9 +17,14 @@ struct DepthFilePair {
   std::filesystem::path pred;
 };
 
-// Depth files (.exr, .png, .npy) in a folder by stem, sorted; a plain file gives itself. Throws
-// naming the folder when it is missing, holds no depth file, or two files share a stem.
+// Depth files (.exr, .png, .npy) in a folder by stem, sorted; a plain file gives itself. A stem
+// held as both .exr and .png (a renderer depth/ folder: metres and x 5000) gives the EXR, the
+// exact one. Throws naming the folder when it is missing or holds no depth file (two files of
+// one stem otherwise fail when paired).
 std::vector<std::filesystem::path> ListDepthFiles(const std::filesystem::path& dir_or_file);
+
+// How many stems of folder dir ListDepthFiles takes as EXR over a PNG twin (0 for a file).
+int CountExrPngTwins(const std::filesystem::path& dir);
 
 // Pairs gt and pred files by stem. Two plain files are paired whatever their stems. Throws
 // naming the stem and folder for a prediction without ground truth or ground truth without a

@@ -103,6 +103,28 @@ TEST(EvalCli, DepthJsonPerFrameAndRecord) {
   EXPECT_TRUE(std::filesystem::exists(dir / "out/frames.json"));
 }
 
+// A renderer depth/ folder as the prediction: each frame is there as EXR (metres) and PNG
+// (x 5000, here deliberately off by 0.1 m) - the EXR is read, and the run says so.
+TEST(EvalCli, DepthPredictionFolderWithExrAndPngTwinsReadsTheExr) {
+  testing::TempDir dir;
+  for (const char* stem : {"000000", "000001"}) {
+    WriteDepth(dir / "gt" / (std::string(stem) + ".exr"), Image(4, 3, 1, 2.0f), 1.0);
+    WriteDepth(dir / "seq/depth" / (std::string(stem) + ".exr"), Image(4, 3, 1, 2.5f), 1.0);
+    WriteDepth(dir / "seq/depth" / (std::string(stem) + ".png"), Image(4, 3, 1, 2.6f), 5000.0);
+  }
+  const CliResult run = RunCli("eval depth --gt " + Q(dir / "gt") + " --pred " +
+                               Q(dir / "seq/depth") + " --json --record " + Q(dir / "r.json"));
+  ASSERT_EQ(run.status, 0) << run.output;
+  const std::string note = (dir / "seq/depth").string() +
+                           ": 2 frames have both EXR and PNG depth; the EXR (metres) is used";
+  EXPECT_EQ(run.output.rfind("codedvo: note: " + note + "\n", 0), 0u) << run.output;
+  const nlohmann::json j = nlohmann::json::parse(run.output.substr(run.output.find('\n') + 1));
+  EXPECT_NEAR(j["l1"].get<double>(), 0.5, 1e-6);
+  EXPECT_EQ(j["frames"], 2);
+  EXPECT_EQ(nlohmann::json::parse(ReadTextFile(dir / "r.json"))["info"]["inputs"]["pred_note"],
+            note);
+}
+
 struct BadCase {
   std::string name;
   std::string args;      // With {d} for the temp folder.

@@ -175,6 +175,14 @@ TEST(PsfCli, BadInputNamesTheFileAndWritesNothing) {
   ExpectFailure(dir,
                 "psf --zernike " + (dir / "z.txt").string() + " --zernike-basis phasecam3d" + out,
                 {"--zernike-basis-file"});
+  // An output that cannot be written (its folder is a file) writes none of them: no bank
+  // without its record. The error names the output, not a temporary.
+  std::ofstream(dir / "afile") << "x";
+  ExpectFailure(dir,
+                "psf --height-map " + kFisher + " --out " + (dir / "o.exr").string() + " --npy " +
+                    (dir / "afile" / "o.npy").string(),
+                {(dir / "afile").string(), "cannot create folder"});
+  EXPECT_FALSE(fs::exists(dir / "o.json"));  // ExpectFailure checked that nothing appeared.
 }
 
 TEST(PsfCli, ZernikeInputs) {
