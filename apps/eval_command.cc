@@ -253,7 +253,12 @@ void RunDepth(const DepthFlags& flags, const CommandContext& context) {
   record.options = DepthEvalOptions::Table().ToJson(options);
   record.options["icl_nuim"] = flags.icl_nuim;
   record.stats = stats;
-  if (!flags.per_frame.empty()) WriteTextFileAtomically(flags.per_frame, DepthPerFrameCsv(result));
+  AtomicFileSet outputs;  // The per-frame table and the record together.
+  if (!flags.per_frame.empty()) {
+    outputs.Write(flags.per_frame, [&](const fs::path& temp) {
+      WriteTextFileAtomically(temp, DepthPerFrameCsv(result));
+    });
+  }
   const fs::path record_path =
       !flags.record.empty()
           ? flags.record
@@ -261,8 +266,11 @@ void RunDepth(const DepthFlags& flags, const CommandContext& context) {
   if (!record_path.empty()) {
     if (!flags.per_frame.empty()) record.outputs.push_back(flags.per_frame.string());
     record.outputs.push_back(record_path.string());
-    WriteRunRecord(record_path, context.command_line, record);
+    outputs.Write(record_path, [&](const fs::path& temp) {
+      WriteRunRecord(temp, context.command_line, record);
+    });
   }
+  outputs.Commit();
   Emit(flags.json, stats, DepthText(flags, options, result));
 }
 

@@ -11,6 +11,7 @@
 #include "apps/eval_inputs.h"
 #include "apps/flag_names.h"
 #include "apps/option_flags.h"
+#include "core/atomic_file.h"
 #include "core/depth_io.h"
 #include "core/error.h"
 #include "core/image_io.h"
@@ -71,8 +72,13 @@ void RunTrajectoryPlot(const TrajectoryPlotFlags& flags, const CommandContext& c
         {{"label", s.label}, {"ate_rmse", ate.stats.rmse}, {"pairs", ate.association.matched}});
     series.push_back(std::move(s));
   }
-  WriteTrajectoryPlot(flags.out, gt_positions, series, plot);
-  WriteRunRecord(RecordPathFor(flags.out), context.command_line, record);
+  AtomicFileSet outputs;  // The figure and its record together.
+  outputs.Write(flags.out, [&](const fs::path& temp) {
+    WriteTrajectoryPlot(temp, gt_positions, series, plot);
+  });
+  outputs.Write(RecordPathFor(flags.out),
+                [&](const fs::path& temp) { WriteRunRecord(temp, context.command_line, record); });
+  outputs.Commit();
   std::printf("wrote %s\n", flags.out.string().c_str());
 }
 
@@ -217,7 +223,8 @@ void RunDepthPlot(const DepthPlotFlags& flags, const CommandContext& context) {
   const std::vector<std::pair<std::string, fs::path>> preds = ParsePreds(flags.preds);
   const DepthPlotFrames frames = ResolveDepthPlotFrames(flags);
   const std::vector<DepthGridColumn> columns = DepthPlotColumns(flags, frames, preds);
-  WriteDepthGrid(flags.out, columns, grid);
+  AtomicFileSet outputs;  // The figure and its record together.
+  outputs.Write(flags.out, [&](const fs::path& temp) { WriteDepthGrid(temp, columns, grid); });
   RunRecord record;
   record.stage = "plot depth";
   record.inputs = {{"gt", flags.gt.string()}, {"preds", flags.preds}};
@@ -226,7 +233,9 @@ void RunDepthPlot(const DepthPlotFlags& flags, const CommandContext& context) {
   record.outputs = {flags.out.string()};
   record.stats["rows"] = static_cast<int>(frames.stems.size());
   record.stats["columns"] = static_cast<int>(columns.size());
-  WriteRunRecord(RecordPathFor(flags.out), context.command_line, record);
+  outputs.Write(RecordPathFor(flags.out),
+                [&](const fs::path& temp) { WriteRunRecord(temp, context.command_line, record); });
+  outputs.Commit();
   std::printf("wrote %s\n", flags.out.string().c_str());
 }
 

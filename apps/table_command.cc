@@ -34,7 +34,9 @@ void RunTable(const TableFlags& flags, const CommandContext& context) {
     std::printf("%s", table.c_str());
     return;
   }
-  WriteTextFileAtomically(flags.out, table);
+  AtomicFileSet outputs;  // The table and its record together.
+  outputs.Write(flags.out,
+                [&](const std::filesystem::path& temp) { WriteTextFileAtomically(temp, table); });
   RunRecord record;
   record.stage = "table";
   record.options = TableOptions::Table().ToJson(options);
@@ -43,7 +45,10 @@ void RunTable(const TableFlags& flags, const CommandContext& context) {
     record.inputs["records"].push_back(path.string());
   record.outputs = {flags.out.string()};
   record.stats["rows"] = static_cast<int>(records.size());
-  WriteRunRecord(RecordPathFor(flags.out), context.command_line, record);
+  outputs.Write(RecordPathFor(flags.out), [&](const std::filesystem::path& temp) {
+    WriteRunRecord(temp, context.command_line, record);
+  });
+  outputs.Commit();
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "core/srgb.h"
 #include "tests/core/test_dir.h"
+#include "tests/test_util.h"
 
 namespace codedvo {
 namespace {
@@ -216,6 +217,38 @@ TEST(AtomicFile, RemoveStaleTemporariesKeepsLiveAndForeignFiles) {
   for (const std::string& name : kept)
     EXPECT_TRUE(std::filesystem::exists(dir / name)) << name;
   EXPECT_EQ(RemoveStaleTemporaries(dir / "missing"), 0);
+}
+
+}  // namespace
+}  // namespace codedvo
+
+namespace codedvo {
+namespace {
+
+// A set commits all of its files or none; a writer's error names the target, not the temporary.
+TEST(AtomicFile, FileSetCommitsAllOrNothing) {
+  testing::TempDir dir;
+  {
+    AtomicFileSet set;
+    set.Write(dir / "a.txt",
+              [](const std::filesystem::path& temp) { WriteTextFileAtomically(temp, "a"); });
+    const std::string error = testing::ErrorOf([&] {
+      set.Write(dir / "b.txt",
+                [](const std::filesystem::path& temp) { ThrowFileError(temp, "disk full"); });
+    });
+    EXPECT_EQ(error, (dir / "b.txt").string() + ": disk full");
+  }  // Never committed.
+  EXPECT_EQ(testing::CountEntries(dir.path()), 0);
+  AtomicFileSet set;
+  for (const char* name : {"a.txt", "b.txt"})
+    set.Write(dir / name,
+              [&](const std::filesystem::path& temp) { WriteTextFileAtomically(temp, name); });
+  EXPECT_EQ(testing::CountEntries(dir.path()), 2);  // The two temporaries.
+  EXPECT_FALSE(std::filesystem::exists(dir / "a.txt"));
+  set.Commit();
+  EXPECT_EQ(ReadTextFile(dir / "a.txt"), "a.txt");
+  EXPECT_EQ(ReadTextFile(dir / "b.txt"), "b.txt");
+  EXPECT_EQ(testing::CountEntries(dir.path()), 2);
 }
 
 }  // namespace
