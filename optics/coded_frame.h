@@ -52,9 +52,10 @@ struct CodeFrameOptions {
   double depth_scale = 5000.0;
   // Sample depth of PNG outputs, 8 or 16.
   int png_bits = 8;
-  // zlib level of PNG outputs, 0-9: 3 writes a 640x480 frame about twice as fast as zlib's
-  // default 6, for files about 4 % larger (writing was half of a depth-map frame's time).
-  int png_compression_level = 3;
+  // zlib level of PNG outputs, 0-9. A coded 640x480 frame (Average row filter, one thread):
+  // level 2 takes 15 ms for 431 KB, 3 takes 24 ms for 422 KB, zlib's default 6 106 ms for
+  // 403 KB; writing is a third of a depth-map frame's time.
+  int png_compression_level = 2;
   // Optional sensor noise, added to the linear coded image.
   SensorNoiseOptions noise;
   // Throws codedvo::Error naming the field that is wrong.
