@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <system_error>
@@ -24,13 +26,20 @@ std::filesystem::path TempSibling(const std::filesystem::path& target) {
 
 }  // namespace
 
+void CreateFolder(const std::filesystem::path& folder) {
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) ThrowFileError(folder, "cannot create folder: " + ec.message());
+  if (!std::filesystem::is_directory(folder))
+    ThrowFileError(folder, "cannot create folder: a file of that name exists");
+}
+
 void WriteFileAtomically(const std::filesystem::path& target,
                          const std::function<void(const std::filesystem::path& temp)>& write) {
   std::error_code ec;
-  if (target.has_parent_path()) {
-    std::filesystem::create_directories(target.parent_path(), ec);
-    if (ec) ThrowFileError(target.parent_path(), "cannot create folder: " + ec.message());
-  }
+  if (target.has_parent_path()) CreateFolder(target.parent_path());
+  if (std::filesystem::is_directory(target))
+    ThrowFileError(target, "cannot write file: " + std::string(std::strerror(EISDIR)));
   const std::filesystem::path temp = TempSibling(target);
   try {
     write(temp);
@@ -48,15 +57,17 @@ void WriteFileAtomically(const std::filesystem::path& target,
 void WriteTextFileAtomically(const std::filesystem::path& target, const std::string& text) {
   WriteFileAtomically(target, [&](const std::filesystem::path& temp) {
     std::ofstream out(temp, std::ios::binary);
+    if (!out) ThrowFileError(target, "cannot write file: " + std::string(std::strerror(errno)));
     out << text;
     out.close();
-    if (!out) ThrowFileError(target, "cannot write file");
+    if (!out) ThrowFileError(target, "cannot write file: " + std::string(std::strerror(errno)));
   });
 }
 
 std::string ReadTextFile(const std::filesystem::path& path) {
+  if (std::filesystem::is_directory(path)) ThrowFileError(path, "is a folder, not a file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) ThrowFileError(path, "cannot open file");
+  if (!in) ThrowFileError(path, "cannot open file: " + std::string(std::strerror(errno)));
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) ThrowFileError(path, "cannot read file");

@@ -32,7 +32,7 @@ nlohmann::json ReadJsonFile(const std::string& path) {
   const std::string text = ReadTextFile(path);
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e400.
     throw Error(path + ": invalid JSON: " + e.what());
   }
 }

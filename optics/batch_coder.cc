@@ -6,6 +6,7 @@
 #include <mutex>
 #include <vector>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/progress.h"
@@ -125,7 +126,7 @@ BatchCodeResult CodeDataset(const PsfBank& bank, const BatchCodeOptions& options
   const int threads = ResolveThreadCount(options.threads);
   const int frame_threads = std::min(threads, result.frames_coded);
   const int within = std::max(1, threads / frame_threads);
-  fs::create_directories(result.folder);
+  CreateFolder(result.folder);
   ProgressBar progress("code " + result.folder.filename().string(), result.frames_coded,
                        options.progress);
   std::mutex times_mutex;

@@ -50,14 +50,19 @@ std::string EncodePng(const Texture& texture, bool srgb, const fs::path& target)
   const fs::path temp = target.parent_path() / (".texture-" + std::to_string(entropy()) + "-" +
                                                 target.filename().string() + ".png");
   std::string bytes;
+  std::error_code ec;
   try {
     WriteImage(temp, image);
     bytes = ReadTextFile(temp);
-  } catch (...) {
-    fs::remove(temp);
-    throw;
+  } catch (const Error& e) {
+    fs::remove(temp, ec);
+    // Name the output, not the internal temporary file.
+    std::string reason = e.what();
+    const std::string prefix = temp.string() + ": ";
+    if (reason.compare(0, prefix.size(), prefix) == 0) reason.erase(0, prefix.size());
+    ThrowFileError(target, "cannot encode texture '" + texture.name + "': " + reason);
   }
-  fs::remove(temp);
+  fs::remove(temp, ec);
   return bytes;
 }
 
@@ -87,7 +92,7 @@ void WriteGlb(const Scene& scene, const fs::path& path) {
   json textures = json::array(), samplers = json::array(), materials = json::array();
   std::set<std::string> used;
   BinWriter bin;
-  fs::create_directories(path.parent_path().empty() ? fs::path(".") : path.parent_path());
+  CreateFolder(path.parent_path().empty() ? fs::path(".") : path.parent_path());
 
   // Textures: colour use decides the PNG transfer function.
   std::vector<int> srgb_use(scene.textures.size(), 0);
