@@ -23,6 +23,7 @@
 #include "core/atomic_file.h"
 #include "core/depth_layers.h"
 #include "core/error.h"
+#include "core/limits.h"
 
 namespace codedvo {
 namespace {
@@ -191,6 +192,7 @@ DeepLayers FromHeader(const Imf::Header& header, const fs::path& path) {
     ThrowFileError(
         path, std::string("no header attribute ") + (depths ? kGuardAttribute : kDepthsAttribute));
   DeepLayers l;
+  CheckImageSize(path, "the layer file", int64_t{window.max.x} + 1, int64_t{window.max.y} + 1, 1);
   l.width = window.max.x + 1;
   l.height = window.max.y + 1;
   const nlohmann::json parsed = nlohmann::json::parse(depths->value(), nullptr, false);

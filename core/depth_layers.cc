@@ -4,11 +4,14 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/limits.h"
 
 namespace codedvo {
 
 std::vector<double> LinspaceDepthsM(double min_m, double max_m, int count) {
-  Ensure(count >= 1, "depth samples: count must be >= 1, got " + std::to_string(count));
+  Ensure(count >= 1 && count <= kMaxDepthLayers, "depth samples: count must be in [1, " +
+                                                     std::to_string(kMaxDepthLayers) + "], got " +
+                                                     std::to_string(count));
   Ensure(std::isfinite(min_m) && std::isfinite(max_m) && min_m > 0 && max_m >= min_m,
          "depth samples: need 0 < min <= max, got " + std::to_string(min_m) + " and " +
              std::to_string(max_m));
@@ -23,6 +26,9 @@ std::vector<double> LinspaceDepthsM(double min_m, double max_m, int count) {
 
 void CheckDepthSamples(const std::vector<double>& depths_m, const std::string& name) {
   Ensure(!depths_m.empty(), name + ": no depth samples");
+  Ensure(depths_m.size() <= static_cast<size_t>(kMaxDepthLayers),
+         name + ": " + std::to_string(depths_m.size()) + " depth samples, above the limit of " +
+             std::to_string(kMaxDepthLayers));
   for (size_t i = 0; i < depths_m.size(); ++i) {
     const std::string entry = name + "[" + std::to_string(i) + "]";
     Ensure(

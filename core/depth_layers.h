@@ -15,10 +15,11 @@
 namespace codedvo {
 
 // numpy.linspace(min_m, max_m, count). Throws codedvo::Error unless 0 < min_m <= max_m and
-// count >= 1 (min_m == max_m only with count == 1).
+// 1 <= count <= kMaxDepthLayers (core/limits.h; min_m == max_m only with count == 1).
 std::vector<double> LinspaceDepthsM(double min_m, double max_m, int count);
 
-// Throws codedvo::Error unless depths_m is non-empty, finite, positive and strictly increasing.
+// Throws codedvo::Error unless depths_m is non-empty, at most kMaxDepthLayers long (core/limits.h),
+// finite, positive and strictly increasing.
 // The message starts with name (the field, e.g. "optics option depths_m" or "<file>:
 // layer_depths_m") and names the entry: "<name>[2] is -1, not a positive ...".
 void CheckDepthSamples(const std::vector<double>& depths_m, const std::string& name);

@@ -22,6 +22,11 @@ class Error : public std::runtime_error {
 // "got <value>" part of messages.
 std::string NumberText(double value);
 
+// text on one line: every run of line breaks (and the spaces around it) becomes "; ", leading and
+// trailing blanks are dropped. For third-party messages (OpenImageIO, libpng, OpenCV) that go
+// into an Error.
+std::string OneLine(const std::string& text);
+
 // Throws Error(message) unless condition holds.
 inline void Ensure(bool condition, const std::string& message) {
   if (!condition) throw Error(message);

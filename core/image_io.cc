@@ -3,11 +3,16 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/npy.h"
 #include "core/srgb.h"
 
@@ -36,12 +41,49 @@ std::vector<std::string> DefaultChannelNames(int channels) {
   }
 }
 
+}  // namespace
+
+uint32_t Crc32(const unsigned char* bytes, size_t size) {
+  static const std::array<uint32_t, 256> table = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t n = 0; n < 256; ++n) {
+      uint32_t c = n;
+      for (int k = 0; k < 8; ++k)
+        c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[n] = c;
+    }
+    return t;
+  }();
+  uint32_t crc = 0xFFFFFFFFu;
+  for (size_t i = 0; i < size; ++i)
+    crc = table[(crc ^ bytes[i]) & 0xFF] ^ (crc >> 8);
+  return crc ^ 0xFFFFFFFFu;
+}
+
+namespace {
+
+uint32_t BigEndian32(const unsigned char* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3];
+}
+
+// Throws naming path if the PNG file is not structurally whole (PngStructureProblem; with
+// header_only, only the chunks before the first IDAT, all that a header read decodes).
+void CheckPngFile(const std::filesystem::path& path, bool header_only) {
+  const std::string bytes = ReadTextFile(path);
+  const std::string problem = PngStructureProblem(
+      reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), header_only);
+  if (!problem.empty()) ThrowFileError(path, "corrupt or truncated image: " + problem);
+}
+
 Image ReadNpyImage(const std::filesystem::path& path, ImageFileInfo* info) {
   NpyArray array = ReadNpy(path);
   if (array.shape.size() != 2 && array.shape.size() != 3) {
     ThrowFileError(path, "expected an H x W or H x W x C array, found rank " +
                              std::to_string(array.shape.size()));
   }
+  const size_t channels = array.shape.size() == 3 ? array.shape[2] : 1;
+  CheckImageSize(path, "the array", static_cast<int64_t>(array.shape[1]),
+                 static_cast<int64_t>(array.shape[0]), static_cast<int64_t>(channels));
   Image image;
   image.height = static_cast<int>(array.shape[0]);
   image.width = static_cast<int>(array.shape[1]);
@@ -70,11 +112,13 @@ bool ReadCodes(OIIO::ImageInput* input, Image* image) {
 
 Image ReadOiioImage(const std::filesystem::path& path, ImageFileInfo* info) {
   if (!std::filesystem::exists(path)) ThrowFileError(path, "file not found");
+  if (LowerExtension(path) == ".png") CheckPngFile(path, false);
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // Keep stored values; never premultiply.
   auto input = OIIO::ImageInput::open(path.string(), &config);
-  if (!input) ThrowFileError(path, "cannot read image: " + OIIO::geterror());
+  if (!input) ThrowFileError(path, "cannot read image: " + OneLine(OIIO::geterror()));
   const OIIO::ImageSpec& spec = input->spec();
+  CheckImageSize(path, "the image", spec.width, spec.height, spec.nchannels);
   Image image(spec.width, spec.height, spec.nchannels);
   bool read = false;
   if (spec.format == OIIO::TypeDesc::UINT8) {
@@ -84,7 +128,7 @@ Image ReadOiioImage(const std::filesystem::path& path, ImageFileInfo* info) {
   } else {
     read = input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data());
   }
-  if (!read) ThrowFileError(path, "corrupt or truncated image: " + input->geterror());
+  if (!read) ThrowFileError(path, "corrupt or truncated image: " + OneLine(input->geterror()));
   if (info) {
     info->bits_per_channel = static_cast<int>(spec.format.size() * 8);
     info->floating_point = spec.format.basetype == OIIO::TypeDesc::FLOAT ||
@@ -122,6 +166,22 @@ std::vector<T> PngCodes(const Image& image, bool srgb) {
   return codes;
 }
 
+// The OS reason a file cannot be written at path (strerror of a trial open), or "" if it can
+// be: the image library's messages name the temporary file and often give no reason.
+std::string WriteProblem(const std::filesystem::path& path) {
+  std::FILE* file = std::fopen(path.c_str(), "ab");
+  if (!file) return std::strerror(errno);
+  std::fclose(file);
+  return "";
+}
+
+// The reason an image write to temp failed: the OS's, else the library's message (one line).
+std::string WriteFailure(const std::filesystem::path& temp, const std::string& library_message) {
+  std::string reason = WriteProblem(temp);
+  if (reason.empty()) reason = OneLine(library_message);
+  return reason.empty() ? "the image library gave no reason" : reason;
+}
+
 void WriteOiioImage(const std::filesystem::path& temp, const std::filesystem::path& target,
                     const Image& image, const ImageWriteOptions& options, bool png) {
   OIIO::TypeDesc format = OIIO::TypeDesc::FLOAT;
@@ -148,7 +208,8 @@ void WriteOiioImage(const std::filesystem::path& temp, const std::filesystem::pa
   }
   auto output = OIIO::ImageOutput::create(temp.string());
   if (!output || !output->open(temp.string(), spec)) {
-    ThrowFileError(target, "cannot write image: " + OIIO::geterror());
+    ThrowFileError(target, "cannot write image: " +
+                               WriteFailure(temp, output ? output->geterror() : OIIO::geterror()));
   }
   bool written = false;
   if (!png) {
@@ -159,11 +220,31 @@ void WriteOiioImage(const std::filesystem::path& temp, const std::filesystem::pa
     written = output->write_image(format, PngCodes<uint8_t>(image, options.png_srgb).data());
   }
   if (!written || !output->close()) {
-    ThrowFileError(target, "cannot write image: " + output->geterror());
+    ThrowFileError(target, "cannot write image: " + WriteFailure(temp, output->geterror()));
   }
 }
 
 }  // namespace
+
+std::string PngStructureProblem(const unsigned char* bytes, size_t size, bool header_only) {
+  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  if (size < 8 || std::memcmp(bytes, kSignature, 8) != 0) return "not a PNG file (bad signature)";
+  size_t at = 8;
+  while (at + 12 <= size) {
+    const uint32_t length = BigEndian32(bytes + at);
+    const std::string type(reinterpret_cast<const char*>(bytes + at + 4), 4);
+    if (header_only && type == "IDAT") return "";
+    if (length > size - at - 12)
+      return "PNG chunk " + type + " at byte " + std::to_string(at) + " needs " +
+             std::to_string(length + 12) + " bytes, the file has " + std::to_string(size - at) +
+             " left (truncated file)";
+    if (Crc32(bytes + at + 4, length + 4) != BigEndian32(bytes + at + 8 + length))
+      return "PNG chunk " + type + " at byte " + std::to_string(at) + " fails its CRC check";
+    if (type == "IEND") return "";
+    at += 12 + length;
+  }
+  return "PNG ends after " + std::to_string(size) + " bytes without an IEND chunk (truncated file)";
+}
 
 std::string LowerExtension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
@@ -188,8 +269,11 @@ void ReadImageSize(const std::filesystem::path& path, int* width, int* height) {
     return;
   }
   if (!std::filesystem::exists(path)) ThrowFileError(path, "file not found");
+  if (ext == ".png") CheckPngFile(path, true);
   auto input = OIIO::ImageInput::open(path.string());
-  if (!input) ThrowFileError(path, "cannot read image: " + OIIO::geterror());
+  if (!input) ThrowFileError(path, "cannot read image: " + OneLine(OIIO::geterror()));
+  CheckImageSize(path, "the image", input->spec().width, input->spec().height,
+                 input->spec().nchannels);
   *width = input->spec().width;
   *height = input->spec().height;
 }

@@ -3,6 +3,8 @@
 // applies a transfer function, so callers decide whether a file is sRGB or linear.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -51,5 +53,15 @@ void WriteImage(const std::filesystem::path& path, const Image& image,
 
 // Lower-case extension with the dot, e.g. ".png".
 std::string LowerExtension(const std::filesystem::path& path);
+
+// CRC-32 of bytes (ISO 3309 / ITU-T V.42, the checksum of PNG chunks and zlib).
+uint32_t Crc32(const unsigned char* bytes, size_t size);
+
+// What is structurally wrong with the PNG in bytes (a bad signature, a chunk that runs past the
+// end, a chunk whose CRC does not match, no IEND), or "" if every chunk is whole. Checked before
+// a PNG is decoded: libpng prints its own "libpng error:" line on stderr for such files, and this
+// check catches them first, with one message. header_only: only the chunks before the first IDAT
+// (what a header read decodes).
+std::string PngStructureProblem(const unsigned char* bytes, size_t size, bool header_only = false);
 
 }  // namespace codedvo

@@ -9,6 +9,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/limits.h"
 
 namespace codedvo {
 namespace {
@@ -31,13 +32,31 @@ std::vector<size_t> ParseShape(const std::string& header, const std::filesystem:
   while (std::getline(stream, item, ',')) {
     const auto first = item.find_first_not_of(" \t");
     if (first == std::string::npos) continue;
-    try {
-      shape.push_back(std::stoul(item.substr(first)));
-    } catch (const std::exception&) {
+    const auto last = item.find_last_not_of(" \t");
+    const std::string digits = item.substr(first, last - first + 1);
+    // Digits only: std::stoul would wrap "-64" to 2^64 - 64.
+    if (digits.size() > 18 || digits.find_first_not_of("0123456789") != std::string::npos)
       ThrowFileError(path, "npy header has a bad shape '" + dims + "'");
-    }
+    shape.push_back(std::stoull(digits));
   }
   return shape;
+}
+
+// The product of shape; throws naming the file and the limit if it exceeds kMaxArrayValues
+// (checked factor by factor, so it cannot overflow).
+size_t CheckedCount(const std::vector<size_t>& shape, const std::filesystem::path& path) {
+  size_t count = 1;
+  for (size_t d : shape) {
+    if (d != 0 && count > static_cast<size_t>(kMaxArrayValues) / d) {
+      std::string dims;
+      for (size_t e : shape)
+        dims += (dims.empty() ? "" : "x") + std::to_string(e);
+      ThrowFileError(path, "npy shape " + dims + " has more than the limit of " +
+                               std::to_string(kMaxArrayValues) + " values");
+    }
+    count *= d;
+  }
+  return count;
 }
 
 }  // namespace
@@ -76,7 +95,7 @@ NpyArray ReadNpy(const std::filesystem::path& path) {
   }
   NpyArray array;
   array.shape = ParseShape(header, path);
-  const size_t count = Product(array.shape);
+  const size_t count = CheckedCount(array.shape, path);
   size_t item_size = 0;
   if (descr == "<f4" || descr == "=f4" || descr == "f4") {
     item_size = 4;
@@ -90,6 +109,7 @@ NpyArray ReadNpy(const std::filesystem::path& path) {
                              " bytes, found " + std::to_string(bytes.size() - offset));
   }
   array.values.resize(count);
+  if (count == 0) return array;  // memcpy must not see values.data() == nullptr.
   if (item_size == 4) {
     std::memcpy(array.values.data(), bytes.data() + offset, count * 4);
   } else {
