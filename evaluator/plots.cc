@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/image_io.h"
+#include "core/limits.h"
 
 namespace codedvo {
 namespace {
@@ -285,8 +286,10 @@ cv::Mat DepthTile(const Image& depth, cv::Size size, const DepthGridOptions& o) 
 
 }  // namespace
 
-void WriteDepthGrid(const std::filesystem::path& png, const std::vector<DepthGridColumn>& columns,
-                    const DepthGridOptions& options) {
+namespace {
+
+void DrawDepthGrid(const std::filesystem::path& png, const std::vector<DepthGridColumn>& columns,
+                   const DepthGridOptions& options) {
   options.Check();
   Ensure(!columns.empty() && !columns[0].rows.empty(), png.string() + ": depth grid is empty");
   const size_t rows = columns[0].rows.size();
@@ -305,8 +308,10 @@ void WriteDepthGrid(const std::filesystem::path& png, const std::vector<DepthGri
   const int th =
       std::max(1, static_cast<int>(std::lround(double(tw) * first.height / first.width)));
   const int gap = 4, header = 36, bar_w = 110;
-  const int width = static_cast<int>(columns.size()) * (tw + gap) + gap + bar_w;
-  const int height = header + static_cast<int>(rows) * (th + gap) + gap;
+  const int64_t width64 = static_cast<int64_t>(columns.size()) * (tw + gap) + gap + bar_w;
+  const int64_t height64 = header + static_cast<int64_t>(rows) * (th + gap) + gap;
+  CheckImageSize(png, "the depth grid", width64, height64, 3);  // Before OpenCV allocates.
+  const int width = static_cast<int>(width64), height = static_cast<int>(height64);
   cv::Mat canvas(height, width, CV_8UC3, kWhite);
   for (size_t c = 0; c < columns.size(); ++c) {
     const int x = gap + static_cast<int>(c) * (tw + gap);
@@ -339,6 +344,17 @@ void WriteDepthGrid(const std::filesystem::path& png, const std::vector<DepthGri
   }
   DrawText(canvas, "depth [m]", {bx - 6, header - 12}, 0.5);
   WriteCanvas(png, canvas);
+}
+
+}  // namespace
+
+void WriteDepthGrid(const std::filesystem::path& png, const std::vector<DepthGridColumn>& columns,
+                    const DepthGridOptions& options) {
+  try {
+    DrawDepthGrid(png, columns, options);
+  } catch (const cv::Exception& e) {
+    ThrowFileError(png, "cannot draw the depth grid: " + OneLine(e.err));
+  }
 }
 
 }  // namespace codedvo

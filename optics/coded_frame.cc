@@ -52,7 +52,8 @@ Image ReadLinearRadiance(const std::filesystem::path& path, int guard_px, const 
 void CodeFrameOptions::Check() const {
   simulation.Check();
   noise.Check();
-  Ensure(std::isfinite(depth_scale) && depth_scale > 0, "depth scale must be positive");
+  Ensure(std::isfinite(depth_scale) && depth_scale > 0,
+         "code options: depth_scale must be positive and finite, got " + NumberText(depth_scale));
   Ensure(png_bits == 8 || png_bits == 16,
          "PNG bits must be 8 or 16, got " + std::to_string(png_bits));
   Ensure(png_compression_level >= 0 && png_compression_level <= 9,
@@ -71,7 +72,7 @@ OptionTable<CodeFrameOptions> CodeFrameOptions::Table() {
       "values outside the image");
   t.AddAt<int>(
       "fft_size", [](O& o) -> int& { return o.simulation.fft_size; },
-      "tile FFT size in pixels (0: automatic, 64 for 23x23 PSFs)");
+      "tile FFT size in pixels, even, <= 4096 (0: automatic, 64 for 23x23 PSFs)");
   t.AddEnum(
       "colorspace", [](O& o) -> Colorspace& { return o.colorspace; }, kColorspaceNames,
       "srgb: linearise 8/16-bit PNG inputs and sRGB-encode PNG outputs; srgb-as-linear: blur raw "

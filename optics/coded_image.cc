@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/parallel.h"
 #include "optics/fftw_wrappers.h"
 
@@ -30,8 +31,9 @@ void Accumulate(const fftwf_complex* a, fftwf_complex* sum, int count) {
 }  // namespace
 
 void CodedImageOptions::Check() const {
-  Ensure(fft_size >= 0,
-         "fft_size must be 0 (automatic) or positive, got " + std::to_string(fft_size));
+  Ensure(fft_size >= 0 && fft_size <= kMaxFftSize, "fft_size must be 0 (automatic) or in [2, " +
+                                                       std::to_string(kMaxFftSize) + "], got " +
+                                                       std::to_string(fft_size));
   Ensure(fft_size % 2 == 0, "fft_size must be even, got " + std::to_string(fft_size));
 }
 

@@ -8,6 +8,7 @@
 #include "core/depth_layers.h"
 #include "core/error.h"
 #include "core/json_fields.h"
+#include "core/limits.h"
 
 namespace codedvo::optics {
 namespace {
@@ -48,15 +49,17 @@ void OpticsOptions::Check() const {
   if (depths_m.empty()) {
     EnsurePositive(depth_min_m, "depth_min_m", "metres");
     EnsurePositive(depth_max_m, "depth_max_m", "metres");
-    Ensure(depth_count >= 1,
-           "optics option depth_count must be >= 1, got " + std::to_string(depth_count));
+    Ensure(depth_count >= 1 && depth_count <= kMaxDepthLayers,
+           "optics option depth_count must be in [1, " + std::to_string(kMaxDepthLayers) +
+               "], got " + std::to_string(depth_count));
     Ensure(depth_count == 1 || depth_max_m > depth_min_m,
            "optics option depth_max_m must be greater than depth_min_m");
   } else {
     CheckDepthSamples(depths_m, "optics option depths_m");
   }
-  Ensure(pupil_samples >= 2,
-         "optics option pupil_samples must be >= 2, got " + std::to_string(pupil_samples));
+  Ensure(pupil_samples >= 2 && pupil_samples <= kMaxFftSize,
+         "optics option pupil_samples must be in [2, " + std::to_string(kMaxFftSize) + "], got " +
+             std::to_string(pupil_samples));
   EnsurePositive(pupil_extent, "pupil_extent", "aperture radii");
   Ensure(kernel_size >= 1 && kernel_size % 2 == 1,
          "optics option kernel_size must be odd and >= 1, got " + std::to_string(kernel_size));
@@ -68,6 +71,9 @@ void OpticsOptions::Check() const {
     Ensure(grid_sizes[c] >= kernel_size,
            "optics option " + name + " (" + std::to_string(grid_sizes[c]) +
                ") must be >= kernel_size (" + std::to_string(kernel_size) + ")");
+    Ensure(grid_sizes[c] <= kMaxFftSize, "optics option " + name + " (" +
+                                             std::to_string(grid_sizes[c]) +
+                                             ") must be <= " + std::to_string(kMaxFftSize));
   }
 }
 
@@ -86,12 +92,13 @@ OptionTable<OpticsOptions> OpticsOptions::Table() {
   t.Add("focus_distance_m", &O::focus_distance_m, "distance the lens is focused at, metres");
   t.Add("depth_min_m", &O::depth_min_m, "nearest depth sample, metres");
   t.Add("depth_max_m", &O::depth_max_m, "farthest depth sample, metres");
-  t.Add("depth_count", &O::depth_count, "number of depth samples, linspace(min, max, count)");
+  t.Add("depth_count", &O::depth_count,
+        "number of depth samples, linspace(min, max, count), 1..1024");
   t.Add("depths_m", &O::depths_m,
         "explicit, increasing depth samples in metres (overrides min/max/count)");
   t.Add("grid_sizes", &O::grid_sizes,
-        "FFT grid per channel R G B, samples (pupil zero-padded to it)");
-  t.Add("pupil_samples", &O::pupil_samples, "pupil grid samples per side, N");
+        "FFT grid per channel R G B, samples (pupil zero-padded to it), <= 4096");
+  t.Add("pupil_samples", &O::pupil_samples, "pupil grid samples per side, N, 2..4096");
   t.Add("pupil_extent", &O::pupil_extent, "pupil grid half-width, aperture radii");
   t.Add("kernel_size", &O::kernel_size, "PSF kernel side after centre crop, odd, pixels");
   return t;

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/image_io.h"
+#include "core/limits.h"
 
 namespace codedvo::optics {
 namespace {
@@ -52,21 +53,23 @@ void WriteExrParts(const std::filesystem::path& temp, const std::filesystem::pat
     specs.push_back(spec);
   }
   auto output = OIIO::ImageOutput::create(temp.string());
-  if (!output) ThrowFileError(target, "cannot write EXR: " + OIIO::geterror());
+  if (!output) ThrowFileError(target, "cannot write EXR: " + OneLine(OIIO::geterror()));
   if (!output->supports("multiimage")) ThrowFileError(target, "EXR writer lacks multi-part");
   if (!output->open(temp.string(), static_cast<int>(specs.size()), specs.data())) {
-    ThrowFileError(target, "cannot write EXR: " + output->geterror());
+    ThrowFileError(target, "cannot write EXR: " + OneLine(output->geterror()));
   }
   for (int d = 0; d < bank.DepthCount(); ++d) {
     if (d > 0 && !output->open(temp.string(), specs[d], OIIO::ImageOutput::AppendSubimage)) {
-      ThrowFileError(target, "cannot write EXR part " + PartName(d) + ": " + output->geterror());
+      ThrowFileError(target,
+                     "cannot write EXR part " + PartName(d) + ": " + OneLine(output->geterror()));
     }
     const std::vector<float> layer = Layer(bank, d);
     if (!output->write_image(OIIO::TypeDesc::FLOAT, layer.data())) {
-      ThrowFileError(target, "cannot write EXR part " + PartName(d) + ": " + output->geterror());
+      ThrowFileError(target,
+                     "cannot write EXR part " + PartName(d) + ": " + OneLine(output->geterror()));
     }
   }
-  if (!output->close()) ThrowFileError(target, "cannot write EXR: " + output->geterror());
+  if (!output->close()) ThrowFileError(target, "cannot write EXR: " + OneLine(output->geterror()));
 }
 
 double DepthOfPart(const OIIO::ImageSpec& spec, const std::filesystem::path& path, int part) {
@@ -97,10 +100,17 @@ void ReadBankMetadata(const OIIO::ImageSpec& spec, const std::filesystem::path& 
 PsfBank ReadExrBank(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path)) ThrowFileError(path, "file not found");
   auto input = OIIO::ImageInput::open(path.string());
-  if (!input) ThrowFileError(path, "cannot read EXR: " + OIIO::geterror());
+  if (!input) ThrowFileError(path, "cannot read EXR: " + OneLine(OIIO::geterror()));
   PsfBank bank;
   for (int part = 0; input->seek_subimage(part, 0); ++part) {
     const OIIO::ImageSpec& spec = input->spec();
+    if (part >= kMaxDepthLayers)
+      ThrowFileError(path, "EXR has more than the limit of " + std::to_string(kMaxDepthLayers) +
+                               " parts (depth layers)");
+    if (spec.width > kMaxFftSize)
+      ThrowFileError(path, "EXR part " + std::to_string(part) + " is " +
+                               std::to_string(spec.width) + " pixels wide, above the limit of " +
+                               std::to_string(kMaxFftSize) + " for a PSF kernel");
     if (spec.width != spec.height || spec.width % 2 == 0) {
       ThrowFileError(path, "EXR part " + std::to_string(part) + " is " +
                                std::to_string(spec.width) + " x " + std::to_string(spec.height) +
@@ -121,7 +131,8 @@ PsfBank ReadExrBank(const std::filesystem::path& path) {
     const size_t count = static_cast<size_t>(spec.width) * spec.height * 3;
     std::vector<float> layer(count);
     if (!input->read_image(part, 0, 0, 3, OIIO::TypeDesc::FLOAT, layer.data())) {
-      ThrowFileError(path, "corrupt EXR part " + std::to_string(part) + ": " + input->geterror());
+      ThrowFileError(
+          path, "corrupt EXR part " + std::to_string(part) + ": " + OneLine(input->geterror()));
     }
     bank.values.insert(bank.values.end(), layer.begin(), layer.end());
   }

@@ -2,8 +2,10 @@
 #include "renderer/camera.h"
 
 #include <cmath>
+#include <cstdint>
 
 #include "core/error.h"
+#include "core/limits.h"
 
 namespace codedvo::renderer {
 
@@ -14,6 +16,11 @@ void PinholeCamera::Check() const {
   Ensure(std::isfinite(fy) && fy > 0, "camera: fy must be positive");
   Ensure(std::isfinite(cx) && std::isfinite(cy), "camera: cx and cy must be finite");
   Ensure(guard_px >= 0 && guard_px <= 1024, "camera: guard_px must be in [0, 1024]");
+  const int64_t pixels = int64_t{RenderWidth()} * RenderHeight();
+  Ensure(pixels <= kMaxImagePixels,
+         "camera: width x height with the guard band is " + std::to_string(RenderWidth()) + "x" +
+             std::to_string(RenderHeight()) + " = " + std::to_string(pixels) +
+             " pixels, above the limit of " + std::to_string(kMaxImagePixels));
 }
 
 OptionTable<PinholeCamera> PinholeCamera::Table() {

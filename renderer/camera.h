@@ -21,7 +21,8 @@ struct PinholeCamera {
   double cy = 239.5;  // Principal point y in pixels.
   int guard_px = 0;   // Margin rendered on every side, cropped after coding.
 
-  // Throws codedvo::Error naming the first field out of range.
+  // Throws codedvo::Error naming the first field out of range (sides 1..16384, guard 0..1024,
+  // the rendered frame at most kMaxImagePixels, core/limits.h).
   void Check() const;
   // Every field, one line each: JSON keys as camera.json's intrinsics, help and flags
   // (core/option_table.h).

@@ -11,6 +11,7 @@
 
 #include "core/depth_layers.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/parallel.h"
 #include "renderer/bsdf.h"
 #include "renderer/compact_texture.h"
@@ -98,6 +99,26 @@ void RenderOptions::Check() const {
   for (float e : environment)
     Ensure(std::isfinite(e) && e >= 0.0f, "render: environment radiance must be >= 0");
   if (!layer_depths_m.empty()) CheckDepthSamples(layer_depths_m, "render: layer_depths_m");
+}
+
+uint64_t EstimateFrameBytes(const PinholeCamera& camera, const RenderOptions& options) {
+  const uint64_t pixels = static_cast<uint64_t>(camera.RenderWidth()) * camera.RenderHeight();
+  // linear 12 + depth 4, rgb/ crop 12 + codes 3, depth/ crop 4, linear/ half copy 6 (+ slack).
+  uint64_t per_pixel = 48;
+  if (!options.layer_depths_m.empty()) {
+    const uint64_t samples = std::min<uint64_t>(options.layer_depths_m.size(), 2);
+    const uint64_t sample_bytes = 4 + 4 + 4 + 12;  // layer, Z, A, R G B.
+    per_pixel += 4 + 3 * sample_bytes * samples;   // Offsets; tiles, assembled, writer.
+  }
+  return pixels * per_pixel;
+}
+
+void CheckFrameMemory(const PinholeCamera& camera, const RenderOptions& options,
+                      uint64_t available_bytes) {
+  CheckMemoryNeed("render: a " + std::to_string(camera.RenderWidth()) + "x" +
+                      std::to_string(camera.RenderHeight()) + " frame with " +
+                      std::to_string(options.layer_depths_m.size()) + " layers",
+                  EstimateFrameBytes(camera, options), available_bytes);
 }
 
 OptionTable<RenderOptions> RenderOptions::Table() {

@@ -62,6 +62,17 @@ struct RenderedFrame {
   uint64_t rays = 0;  // Rays traced (camera, bounce and shadow rays).
 };
 
+// Estimated peak memory of rendering and writing one frame, bytes: the frame buffers (linear
+// radiance, depth), the cropped and encoded copies the writers make, and with layers the deep
+// samples twice (per tile, then assembled) plus the writer's copy, assuming up to 2 occupied
+// layers per pixel (rendered rooms average about 1.1).
+uint64_t EstimateFrameBytes(const PinholeCamera& camera, const RenderOptions& options);
+
+// Throws codedvo::Error ("render: a WxH frame ... needs about X of memory, more than the Y this
+// machine has") if EstimateFrameBytes exceeds available_bytes (0: unknown, no check).
+void CheckFrameMemory(const PinholeCamera& camera, const RenderOptions& options,
+                      uint64_t available_bytes);
+
 class RayCaster;
 
 class PathTracer {

@@ -12,6 +12,7 @@
 #include "core/depth_io.h"
 #include "core/error.h"
 #include "core/image_io.h"
+#include "core/limits.h"
 #include "core/parallel.h"
 #include "core/progress.h"
 #include "core/run_record.h"
@@ -88,8 +89,9 @@ SequenceStats RenderSequence(const PathTracer& tracer, const PinholeCamera& came
   options.Check();
   camera.Check();
   Ensure(!poses.empty(), "render: the trajectory has no poses");
+  CheckFrameMemory(camera, tracer.options(), PhysicalMemoryBytes());  // Before writing anything.
   const SequenceFolder folder{options.out_dir};
-  fs::create_directories(folder.root);
+  CreateFolder(folder.root);
   const bool layers = !tracer.options().layer_depths_m.empty();
   SequenceCamera sequence_camera;
   sequence_camera.intrinsics = camera.Intrinsics();

@@ -96,5 +96,28 @@ TEST(RenderCli, RecordAndCameraJsonHoldTheTablesJson) {
       << bad.output;
 }
 
+// The memory a frame needs is estimated before anything is rendered or written; the camera
+// refuses frames above kMaxImagePixels (16000 x 16000 used to fail with std::bad_alloc after
+// minutes, leaving camera.json behind).
+TEST(RenderLimits, FrameMemoryIsEstimatedAndCheckedUpFront) {
+  PinholeCamera camera;
+  camera.width = 640;
+  camera.height = 480;
+  RenderOptions options;
+  EXPECT_EQ(EstimateFrameBytes(camera, options), 640u * 480u * 48u);
+  options.layer_depths_m = {0.5, 1.0, 2.0};
+  EXPECT_EQ(EstimateFrameBytes(camera, options), 640u * 480u * (48u + 4u + 3u * 24u * 2u));
+  camera.width = 16000;
+  camera.height = 8000;
+  EXPECT_EQ(testing::ErrorOf([&] { CheckFrameMemory(camera, options, 1ull << 30); }),
+            "render: a 16000x8000 frame with 3 layers needs about 23.4 GiB of memory, more than "
+            "the 1.0 GiB this machine has");
+  EXPECT_EQ(testing::ErrorOf([&] { CheckFrameMemory(camera, options, 1ull << 40); }), "");
+  camera.height = 16000;
+  EXPECT_EQ(testing::ErrorOf([&] { camera.Check(); }),
+            "camera: width x height with the guard band is 16000x16000 = 256000000 pixels, above "
+            "the limit of 134217728");
+}
+
 }  // namespace
 }  // namespace codedvo::renderer
