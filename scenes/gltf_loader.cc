@@ -23,6 +23,8 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/image_io.h"
+#include "core/limits.h"
 #include "core/srgb.h"
 
 namespace codedvo::scenes {
@@ -41,19 +43,30 @@ bool DecodeImage(tinygltf::Image* image, const int image_index, std::string* err
                  int, const unsigned char* bytes, int size, void*) {
   const bool jpeg = size >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
   const std::string name = jpeg ? "image.jpg" : "image.png";
-  OIIO::Filesystem::IOMemReader reader(bytes, static_cast<size_t>(size));
-  auto input = OIIO::ImageInput::open(name, nullptr, &reader);
   const std::string label = "image[" + std::to_string(image_index) + "] '" +
                             (image->uri.empty() ? image->name : image->uri) + "'";
+  const std::string problem = jpeg ? "" : PngStructureProblem(bytes, static_cast<size_t>(size));
+  if (!problem.empty()) {
+    if (err) *err += label + " could not be decoded (" + problem + ")\n";
+    return false;
+  }
+  OIIO::Filesystem::IOMemReader reader(bytes, static_cast<size_t>(size));
+  auto input = OIIO::ImageInput::open(name, nullptr, &reader);
   if (!input) {
-    if (err) *err += label + " could not be decoded (" + OIIO::geterror() + ")\n";
+    if (err) *err += label + " could not be decoded (" + OneLine(OIIO::geterror()) + ")\n";
     return false;
   }
   const OIIO::ImageSpec spec = input->spec();
+  try {
+    CheckImageSize(label, "the texture", spec.width, spec.height, spec.nchannels);
+  } catch (const Error& e) {
+    if (err) *err += std::string(e.what()) + "\n";
+    return false;
+  }
   const int channels = spec.nchannels;
   std::vector<float> raw(static_cast<size_t>(spec.width) * spec.height * channels);
   if (!input->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, raw.data())) {
-    if (err) *err += label + " could not be decoded (" + input->geterror() + ")\n";
+    if (err) *err += label + " could not be decoded (" + OneLine(input->geterror()) + ")\n";
     return false;
   }
   std::vector<float> rgba(static_cast<size_t>(spec.width) * spec.height * 4, 1.0f);
@@ -190,6 +203,10 @@ void DecodeMeshopt(tinygltf::Model* model, const fs::path& path) {
     if (buffer < 0 || buffer >= static_cast<int>(model->buffers.size()) ||
         offset + length > model->buffers[buffer].data.size() || stride == 0)
       ThrowFileError(path, where + " reads outside its buffer (truncated file?)");
+    if (count > static_cast<size_t>(kMaxMeshElements) || stride > 256)
+      ThrowFileError(path, where + " has " + std::to_string(count) + " elements of " +
+                               std::to_string(stride) + " bytes, above the limit of " +
+                               std::to_string(kMaxMeshElements) + " elements of 256 bytes");
     const unsigned char* src = model->buffers[buffer].data.data() + offset;
     std::vector<unsigned char> out(count * stride);
     int rc = -1;
@@ -308,6 +325,26 @@ void ApplySparse(const tinygltf::Model& model, const tinygltf::Accessor& acc, in
   }
 }
 
+// The accessor's element stride in bytes: its bufferView's byteStride, or the element size for
+// tightly packed data. Throws if the count exceeds kMaxMeshElements or the stride is smaller
+// than the element (glTF 2.0 spec 3.6.2.4: elements must not overlap).
+size_t AccessorStride(const tinygltf::Model& model, const tinygltf::Accessor& acc, size_t element,
+                      const fs::path& path, const std::string& where) {
+  if (acc.count > static_cast<size_t>(kMaxMeshElements))
+    ThrowFileError(path, where + " has " + std::to_string(acc.count) +
+                             " elements, above the limit of " + std::to_string(kMaxMeshElements));
+  if (acc.bufferView < 0) return element;
+  if (acc.bufferView >= static_cast<int>(model.bufferViews.size()))
+    ThrowFileError(path, where + " refers to a missing bufferView");
+  const size_t byte_stride = model.bufferViews[acc.bufferView].byteStride;
+  if (byte_stride != 0 && byte_stride < element)
+    ThrowFileError(path, where + ": bufferView " + std::to_string(acc.bufferView) +
+                             " has byteStride " + std::to_string(byte_stride) +
+                             ", smaller than the accessor's " + std::to_string(element) +
+                             "-byte element");
+  return byte_stride ? byte_stride : element;
+}
+
 AccessorData ReadAccessor(const tinygltf::Model& model, int index, const fs::path& path) {
   const std::string where = "accessor " + std::to_string(index);
   if (index < 0 || index >= static_cast<int>(model.accessors.size()))
@@ -319,26 +356,41 @@ AccessorData ReadAccessor(const tinygltf::Model& model, int index, const fs::pat
   const int component_size = tinygltf::GetComponentSizeInBytes(acc.componentType);
   if (data.components <= 0 || component_size <= 0)
     ThrowFileError(path, where + " has an unknown type");
-  data.values.assign(data.count * data.components, 0.0);
-  if (acc.bufferView < 0) {  // All zeros (spec 3.6.2.3), unless sparse values replace some.
-    if (acc.sparse.isSparse) ApplySparse(model, acc, component_size, &data, path, where);
-    return data;
-  }
   const size_t element = static_cast<size_t>(component_size) * data.components;
-  if (acc.bufferView >= static_cast<int>(model.bufferViews.size()))
-    ThrowFileError(path, where + " refers to a missing bufferView");
-  const size_t byte_stride = model.bufferViews[acc.bufferView].byteStride;
-  const size_t stride = byte_stride ? byte_stride : element;
-  if (data.count > 0) {
-    const unsigned char* bytes = ViewBytes(model, acc.bufferView, acc.byteOffset,
-                                           (data.count - 1) * stride + element, path, where);
+  const size_t stride = AccessorStride(model, acc, element, path, where);
+  // Bounds first, then the allocation.
+  const unsigned char* bytes = acc.bufferView >= 0 && data.count > 0
+                                   ? ViewBytes(model, acc.bufferView, acc.byteOffset,
+                                               (data.count - 1) * stride + element, path, where)
+                                   : nullptr;
+  data.values.assign(data.count * data.components, 0.0);
+  if (bytes) {
     for (size_t i = 0; i < data.count; ++i)
       for (int c = 0; c < data.components; ++c)
         data.values[i * data.components + c] = ComponentValue(
             bytes + i * stride + c * component_size, acc.componentType, acc.normalized);
   }
+  // Without a bufferView the data is all zeros (spec 3.6.2.3) unless sparse values replace some.
   if (acc.sparse.isSparse) ApplySparse(model, acc, component_size, &data, path, where);
   return data;
+}
+
+// Every bufferView lies inside its buffer (spec 3.6.1: byteOffset + byteLength <= the buffer's
+// byteLength); a view past the end is a truncated or corrupt file even if no accessor reads the
+// missing bytes.
+void CheckBufferViews(const tinygltf::Model& model, const fs::path& path) {
+  for (size_t i = 0; i < model.bufferViews.size(); ++i) {
+    const tinygltf::BufferView& view = model.bufferViews[i];
+    const std::string where = "bufferView " + std::to_string(i);
+    if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size()))
+      ThrowFileError(path, where + " refers to a missing buffer");
+    const size_t size = model.buffers[view.buffer].data.size();
+    if (view.byteOffset > size || view.byteLength > size - view.byteOffset)
+      ThrowFileError(path, where + " (bytes " + std::to_string(view.byteOffset) + ".." +
+                               std::to_string(view.byteOffset + view.byteLength) +
+                               ") runs past the end of buffer " + std::to_string(view.buffer) +
+                               " (" + std::to_string(size) + " bytes)");
+  }
 }
 
 Eigen::Matrix4d NodeMatrix(const tinygltf::Node& node) {
@@ -384,6 +436,8 @@ class Builder {
   }
 
   int skipped_primitives() const { return skipped_; }
+  // Triangle primitives whose index count is not a multiple of 3.
+  int ragged_primitives() const { return ragged_; }
 
  private:
   void AddMesh(int mesh_index, const Eigen::Matrix4d& world) {
@@ -401,6 +455,7 @@ class Builder {
   std::vector<uint32_t> TriangleIndices(const tinygltf::Primitive& prim, size_t vertex_count) {
     std::vector<uint32_t> raw;
     if (prim.indices >= 0) {
+      CheckIndexAccessor(prim.indices);
       const AccessorData idx = ReadAccessor(model_, prim.indices, path_);
       for (double v : idx.values) {
         if (v < 0 || v >= static_cast<double>(vertex_count))
@@ -421,10 +476,28 @@ class Builder {
       for (size_t i = 2; i < raw.size(); ++i)
         tris.insert(tris.end(), {raw[0], raw[i - 1], raw[i]});
     } else {
+      // glTF-Validator's MESH_PRIMITIVE_INCOMPATIBLE_MODE is a warning: drop the trailing
+      // indices and say so.
+      if (raw.size() % 3) ++ragged_;
       raw.resize(raw.size() / 3 * 3);
       tris = raw;
     }
     return tris;
+  }
+
+  // Indices must be unsigned byte, short or int scalars (glTF 2.0 spec 3.7.2.1).
+  void CheckIndexAccessor(int index) const {
+    if (index >= static_cast<int>(model_.accessors.size()))
+      ThrowFileError(path_, "accessor " + std::to_string(index) + " does not exist");
+    const tinygltf::Accessor& acc = model_.accessors[index];
+    const int type = acc.componentType;
+    if (acc.type != TINYGLTF_TYPE_SCALAR || (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                                             type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                                             type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+      ThrowFileError(path_, "accessor " + std::to_string(index) +
+                                " holds a primitive's indices but is not an unsigned byte, short "
+                                "or int scalar (componentType " +
+                                std::to_string(type) + ")");
   }
 
   void AddPrimitive(const tinygltf::Primitive& prim, const Eigen::Matrix4d& world) {
@@ -713,6 +786,7 @@ class Builder {
   std::map<int, int> materials_;
   std::set<std::string> warned_;
   int skipped_ = 0;
+  int ragged_ = 0;
 };
 
 }  // namespace
@@ -729,6 +803,7 @@ Scene LoadGltfScene(const fs::path& path, const GltfLoadOptions& options) {
   scene.name = path.string();
   CheckExtensions(model, path, &scene.warnings);
   DecodeMeshopt(&model, path);
+  CheckBufferViews(model, path);
   Builder builder(model, path, &scene);
   Eigen::Matrix4d root = Eigen::Matrix4d::Identity();
   root.topLeftCorner<3, 3>() *= options.scale;
@@ -750,6 +825,10 @@ Scene LoadGltfScene(const fs::path& path, const GltfLoadOptions& options) {
     scene.warnings.push_back(path.string() + ": skipped " +
                              std::to_string(builder.skipped_primitives()) +
                              " line/point primitive(s); only triangles are rendered");
+  if (builder.ragged_primitives() > 0)
+    scene.warnings.push_back(path.string() + ": " + std::to_string(builder.ragged_primitives()) +
+                             " triangle primitive(s) have an index count that is not a multiple "
+                             "of 3; the trailing indices are ignored");
   if (scene.triangles.empty()) ThrowFileError(path, "the scene has no triangles");
   if (scene.materials.empty()) scene.materials.push_back(Material{});
   scene.Check();

@@ -176,6 +176,32 @@ TEST(GltfLoader, UnsupportedRequiredExtensionIsAnErrorOptionalAWarning) {
 // uncompressed fallback buffer that has no uri (as gltfpack writes them).
 // A quad whose positions come from a dense accessor with two vertices replaced by sparse values
 // (glTF 2.0 spec 3.6.2.3), and from a sparse accessor without a bufferView (zeros elsewhere).
+// An index count that is not a multiple of 3 is a warning (glTF-Validator's
+// MESH_PRIMITIVE_INCOMPATIBLE_MODE), not silently dropped; the whole triangles load.
+TEST(GltfLoader, RaggedIndexCountIsAWarning) {
+  testing::TempDir dir;
+  const std::vector<float> positions = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+  const std::vector<uint16_t> indices = {0, 1, 2, 0, 2, 0};  // 5 used, padded to 12 bytes.
+  std::string bin(reinterpret_cast<const char*>(positions.data()), 48);
+  bin.append(reinterpret_cast<const char*>(indices.data()), 12);
+  WriteBytes(dir / "r.bin", bin);
+  nlohmann::json doc = GltfWithViews("r.bin", bin.size(), {48, 12});
+  doc.update({{"accessors",
+               {PositionAccessor(0, 4, {1, 1, 0}),
+                {{"bufferView", 1}, {"componentType", 5123}, {"count", 5}, {"type", "SCALAR"}}}},
+              {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"indices", 1}}}}}}},
+              {"nodes", {{{"mesh", 0}}}},
+              {"scenes", {{{"nodes", {0}}}}},
+              {"scene", 0}});
+  WriteBytes(dir / "ragged.gltf", doc.dump());
+  const Scene s = LoadGltfScene(dir / "ragged.gltf");
+  EXPECT_EQ(s.triangles.size(), 1u);
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_EQ(s.warnings[0], (dir / "ragged.gltf").string() +
+                               ": 1 triangle primitive(s) have an index count that is not a "
+                               "multiple of 3; the trailing indices are ignored");
+}
+
 TEST(GltfLoader, SparseAccessorsReplaceListedElements) {
   testing::TempDir dir;
   const std::vector<float> dense = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
