@@ -1,5 +1,5 @@
 # apps: the codedvo CLI. The only module that may use every other module.
-add_executable(codedvo main.cc bank_flags.cc flag_names.cc psf_command.cc code_command.cc
+add_executable(codedvo main.cc bank_flags.cc flag_checks.cc flag_names.cc psf_command.cc code_command.cc
   example_command.cc
   eval_command.cc eval_inputs.cc plot_command.cc table_command.cc
   scene_command.cc render_command.cc)

@@ -22,6 +22,7 @@
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/json_fields.h"
+#include "core/limits.h"
 #include "core/progress.h"
 #include "core/run_record.h"
 #include "optics/batch_coder.h"
@@ -162,13 +163,13 @@ void AddSingleFrameFlags(CLI::App* command, CodeFlags* f) {
       ->add_option("--guard-px", f->guard_px,
                    "--layers: guard band of the stack in pixels per side, cropped after coding "
                    "(batch mode: camera.json intrinsics.guard_px)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(IntegerIn(0, 1024))
       ->capture_default_str();
   command
       ->add_option("--exposure", f->exposure,
                    "--layers: factor from the stack's linear radiance to the output, as rgb/ "
                    "(batch mode: camera.json exposure)")
-      ->check(CLI::PositiveNumber)
+      ->check(NumberAbove(0))
       ->capture_default_str();
 }
 
@@ -212,12 +213,14 @@ void AddCodeCommand(CLI::App& app, const CommandContext& context) {
       ->capture_default_str();
   command
       ->add_option("--threads", f->threads,
-                   "threads (0: all cores); batch mode runs frames in parallel")
-      ->check(CLI::NonNegativeNumber)
+                   "threads (0: all cores, at most 1024); batch mode runs frames in parallel")
+      ->check(IntegerIn(0, kMaxThreads))
       ->capture_default_str();
   command->add_flag("--quiet", f->quiet, "no progress bar");
   auto bank_flags = AddBankFlags(command, /*allow_bank=*/true);
-  const FieldFlags fields = {{"invalid_depth", "--invalid-depth"}, {"fft_size", "--fft-size"}};
+  const FieldFlags fields = {{"invalid_depth", "--invalid-depth"},
+                             {"fft_size", "--fft-size"},
+                             {"depth_scale", "--depth-scale"}};
   command->callback(NamingFlags(fields, [bank_flags, f, &context] {
     if (!f->dataset.empty()) {
       RunBatch(*bank_flags, *f, context);

@@ -13,6 +13,7 @@
 #include "apps/option_flags.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/run_record.h"
 #include "evaluator/datasets.h"
 #include "evaluator/depth_eval.h"
@@ -278,7 +279,10 @@ void AddDepthCommand(CLI::App* eval, const CommandContext& context) {
                         "Write per-frame metrics as CSV here (the run record goes beside it)");
   depth_cmd->add_option("--record", depth->record, "Write the run record ({info, stats}) here");
   depth_cmd->add_option("--label", depth->label, "Row name of this run in tables (info.label)");
-  depth_cmd->add_option("--threads", depth->threads, "Frames read in parallel (0: all cores)")
+  depth_cmd
+      ->add_option("--threads", depth->threads,
+                   "Frames read in parallel (0: all cores, at most 1024)")
+      ->check(IntegerIn(0, kMaxThreads))
       ->capture_default_str();
   depth_cmd->add_flag("--json", depth->json, "Print one JSON object instead of text");
   depth_cmd->add_flag("--icl-nuim", depth->icl_nuim,

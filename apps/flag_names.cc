@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <filesystem>
 
+#include "apps/flag_checks.h"
 #include "core/error.h"
 
 namespace codedvo::apps {
@@ -20,6 +22,19 @@ bool NamesWord(const std::string& text, const std::string& word) {
       return true;
   }
   return false;
+}
+
+// True if the text before message's first ": " is a path: no spaces, and a '/' or a '.' in it,
+// or an existing file.
+bool NamesFile(const std::string& message) {
+  const size_t colon = message.find(": ");
+  if (colon == std::string::npos) return false;
+  const std::string head = message.substr(0, colon);
+  if (head.empty()) return false;
+  if (head.find(' ') == std::string::npos && head.find_first_of("/.") != std::string::npos)
+    return true;
+  std::error_code ec;
+  return std::filesystem::exists(head, ec);
 }
 
 }  // namespace
@@ -41,8 +56,15 @@ std::function<void()> NamingFlags(FieldFlags table, std::function<void()> body) 
   return [table = std::move(table), body = std::move(body)] {
     try {
       body();
+    } catch (const UsageError&) {
+      throw;
     } catch (const Error& e) {
-      throw Error(NameFlags(table, e.what()));
+      const std::string named = NameFlags(table, e.what());
+      if (named == e.what()) throw;
+      // A message about a file ("<file>: ...") is bad data even where a flag could change the
+      // outcome (--invalid-depth); one about an option value is a bad command line.
+      if (NamesFile(e.what())) throw Error(named);
+      throw UsageError(named);
     }
   };
 }

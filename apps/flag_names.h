@@ -22,8 +22,10 @@ using FieldFlags = std::vector<FieldFlag>;
 // found in "gt_depth_scale" nor in a path "/data/depth_scale/").
 std::string NameFlags(const FieldFlags& table, const std::string& message);
 
-// A CLI11 callback that runs body; a codedvo::Error from it is rethrown with its message passed
-// through NameFlags(table, ...).
+// A CLI11 callback that runs body; a codedvo::Error from it whose message names a field of table
+// is rethrown with its message passed through NameFlags(table, ...): as a UsageError (exit
+// status 2) unless the message is about a file ("<file>: ...", bad data, exit status 1). Others
+// propagate unchanged.
 std::function<void()> NamingFlags(FieldFlags table, std::function<void()> body);
 
 }  // namespace codedvo::apps

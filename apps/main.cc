@@ -1,6 +1,6 @@
 // codedvo: the one command-line entry point. Only this file catches exceptions (besides
 // apps/flag_names.h's NamingFlags, which rethrows naming the flag): it prints one line and exits
-// non-zero.
+// 2 for a bad command line, 1 for bad data (apps/flag_checks.h).
 #include <malloc.h>
 
 #include <cstdio>
@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
+#include "apps/flag_checks.h"
 #include "core/run_record.h"
 
 int main(int argc, char** argv) {
@@ -34,12 +35,20 @@ int main(int argc, char** argv) {
   codedvo::apps::AddPlotCommand(app, context);
   codedvo::apps::AddSceneCommand(app, context);
   codedvo::apps::AddRenderCommand(app, context);
+  codedvo::apps::AddTypeChecks(&app);
+  // Exit status: 0 success (and --help, --version), 2 a bad command line, 1 bad data or a
+  // failed stage. Every error is one line on stderr.
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version.
+    std::fprintf(stderr, "codedvo: error: %s\n", codedvo::apps::UsageMessage(app, e).c_str());
+    return 2;
+  } catch (const codedvo::apps::UsageError& e) {
+    std::fprintf(stderr, "codedvo: error: %s\n", codedvo::OneLine(e.what()).c_str());
+    return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "codedvo: error: %s\n", e.what());
+    std::fprintf(stderr, "codedvo: error: %s\n", codedvo::OneLine(e.what()).c_str());
     return 1;
   }
   return 0;

@@ -8,10 +8,12 @@
 #include <CLI/CLI.hpp>
 
 #include <deque>
+#include <limits>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "apps/flag_checks.h"
 #include "apps/flag_names.h"
 #include "core/error.h"
 #include "core/option_table.h"
@@ -67,9 +69,9 @@ class OptionFlags {
       try {
         b.field->set(ToJson(*b.field, b.values), options);
       } catch (const nlohmann::json::exception& e) {
-        throw Error(flag + ": " + e.what());
+        throw UsageError(flag + ": " + e.what());
       } catch (const Error& e) {
-        throw Error(flag + ": " + e.what());
+        throw UsageError(flag + ": " + e.what());
       }
     }
   }
@@ -99,9 +101,11 @@ class OptionFlags {
     }
     if (field.kind == OptionKind::kChoice) option->check(CLI::IsMember(field.choices));
     if (field.kind == OptionKind::kNumber || field.kind == OptionKind::kNumberList)
-      option->check(CLI::Number);
+      option->check(IsNumber().description("NUMBER"));
     if (field.kind == OptionKind::kInteger || field.kind == OptionKind::kIntegerList)
-      option->check(CLI::TypeValidator<long long>());
+      option->check(
+          IntegerIn(std::numeric_limits<long long>::min(), std::numeric_limits<long long>::max())
+              .description("INT"));
     return option;
   }
 

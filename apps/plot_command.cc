@@ -36,8 +36,8 @@ struct TrajectoryPlotFlags {
 
 void RunTrajectoryPlot(const TrajectoryPlotFlags& flags, const CommandContext& context) {
   if (!flags.labels.empty() && flags.labels.size() != flags.est.size()) {
-    throw Error("--label: give one label per --est (" + std::to_string(flags.est.size()) +
-                "), got " + std::to_string(flags.labels.size()));
+    throw UsageError("--label: give one label per --est (" + std::to_string(flags.est.size()) +
+                     "), got " + std::to_string(flags.labels.size()));
   }
   AteOptions options;
   flags.ate->Apply(&options);
@@ -123,7 +123,7 @@ std::vector<std::pair<std::string, fs::path>> ParsePreds(const std::vector<std::
   for (const std::string& spec : specs) {
     const size_t eq = spec.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size()) {
-      throw Error("--pred: expected LABEL=PATH, got '" + spec + "'");
+      throw UsageError("--pred: expected LABEL=PATH, got '" + spec + "'");
     }
     preds.emplace_back(spec.substr(0, eq), spec.substr(eq + 1));
   }

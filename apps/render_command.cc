@@ -2,16 +2,19 @@
 // builtin:handheld) into a sequence folder; see renderer/README.md.
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <set>
 
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
+#include "apps/flag_checks.h"
 #include "apps/flag_names.h"
 #include "apps/option_flags.h"
 #include "core/depth_layers.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/progress.h"
 #include "core/run_record.h"
 #include "core/trajectory.h"
@@ -66,10 +69,10 @@ void ParseShard(const std::string& text, int* index, int* count) {
     *count = std::stoi(text.substr(slash + 1), &used_n);
     if (used_i != slash || used_n != text.size() - slash - 1) throw std::invalid_argument("junk");
   } catch (const std::exception&) {
-    throw Error("--shard '" + text + "': expected i/N, e.g. 0/8");
+    throw UsageError("--shard '" + text + "': expected i/N, e.g. 0/8");
   }
   if (*count < 1 || *index < 0 || *index >= *count)
-    throw Error("--shard '" + text + "': need 0 <= i < N");
+    throw UsageError("--shard '" + text + "': need 0 <= i < N");
 }
 
 // camera.json's source: how the frames are made (the renderer adds its options).
@@ -171,6 +174,7 @@ void AddSourceFlags(CLI::App* c, RenderFlags* f) {
       ->required();
   c->add_option("--frames", f->frames,
                 "Frames to render (TUM: first N poses, 0 = all; builtin:handheld: required)")
+      ->check(IntegerIn(0, std::numeric_limits<int>::max()))
       ->capture_default_str();
   f->handheld = std::make_unique<OptionFlags<renderer::HandheldOptions>>(
       c, renderer::HandheldOptions::Table(), std::set<std::string>{"frames"});
@@ -182,7 +186,9 @@ void AddDepthSampleFlags(CLI::App* c, RenderFlags* f) {
       ->delimiter(',');
   c->add_option("--depth-min-m", f->depth_min_m, "Nearest depth sample")->capture_default_str();
   c->add_option("--depth-max-m", f->depth_max_m, "Farthest depth sample")->capture_default_str();
-  c->add_option("--depth-count", f->depth_count, "Number of depth samples")->capture_default_str();
+  c->add_option("--depth-count", f->depth_count, "Number of depth samples, 1..1024")
+      ->check(IntegerIn(1, kMaxDepthLayers))
+      ->capture_default_str();
   c->add_flag("--no-layers", f->no_layers, "Do not write layers/");
 }
 
@@ -197,8 +203,9 @@ void AddRenderCommand(CLI::App& app, const CommandContext& context) {
   f->render = std::make_unique<OptionFlags<renderer::RenderOptions>>(
       c, renderer::RenderOptions::Table(), std::set<std::string>{"environment", "layer_depths_m"});
   c->add_option("--threads", f->threads,
-                "Worker threads (0 = all cores); the output does not "
+                "Worker threads (0 = all cores, at most 1024); the output does not "
                 "depend on it")
+      ->check(IntegerIn(0, kMaxThreads))
       ->capture_default_str();
   f->camera =
       std::make_unique<OptionFlags<renderer::PinholeCamera>>(c, renderer::PinholeCamera::Table());
