@@ -36,3 +36,8 @@ codedvo_test(test_renderer SOURCES renderer/renderer_test.cc renderer/sequence_t
   renderer/alpha_test.cc renderer/normal_map_test.cc renderer/options_test.cc
   DEPS codedvo_renderer)
 add_dependencies(test_renderer codedvo)
+# Every bad-input class through the codedvo binary: one line, the prefix, the exit status
+# (README "Bad input and exit status").
+codedvo_test(test_bad_input SOURCES apps/bad_input_test.cc
+  DEPS codedvo_core nlohmann_json::nlohmann_json)
+add_dependencies(test_bad_input codedvo)
