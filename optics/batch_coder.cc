@@ -199,7 +199,7 @@ BatchCodeResult CodeDataset(const PsfBank& bank, const BatchCodeOptions& options
   result.radiance = FrameInputName(input);
   const CodedImageSimulator simulator(bank, width, height, frame_options.simulation);
   result.fft_size = simulator.fft_size();
-  fs::create_directories(result.folder);
+  CreateFolder(result.folder);
   CodeFrames(simulator, bank, dataset, todo, options, frame_options, &result);
   result.seconds = SecondsSince(start);
   return result;

@@ -2,7 +2,7 @@
 codedvo_test(test_core SOURCES core/npy_test.cc core/image_io_test.cc core/json_fields_test.cc
   core/parallel_test.cc core/synthetic_rgbd_test.cc core/tum_index_test.cc
   core/depth_layers_test.cc core/sequence_folder_test.cc core/option_table_test.cc
-  core/deep_layers_test.cc core/enum_names_test.cc core/srgb_test.cc DEPS codedvo_core OpenEXR::OpenEXR)
+  core/deep_layers_test.cc core/enum_names_test.cc core/srgb_test.cc core/limits_test.cc DEPS codedvo_core OpenEXR::OpenEXR)
 # PSF banks (optics: masks, Fourier optics, bank files, goldens) and the `codedvo psf` CLI.
 codedvo_test(test_psf SOURCES optics/psf_reference_test.cc optics/phase_mask_test.cc
   optics/zernike_test.cc optics/psf_physics_test.cc optics/psf_bank_io_test.cc
@@ -36,3 +36,8 @@ codedvo_test(test_renderer SOURCES renderer/renderer_test.cc renderer/sequence_t
   renderer/alpha_test.cc renderer/normal_map_test.cc renderer/options_test.cc
   DEPS codedvo_renderer)
 add_dependencies(test_renderer codedvo)
+# Every bad-input class through the codedvo binary: one line, the prefix, the exit status
+# (README "Bad input and exit status").
+codedvo_test(test_bad_input SOURCES apps/bad_input_test.cc
+  DEPS codedvo_core nlohmann_json::nlohmann_json)
+add_dependencies(test_bad_input codedvo)
