@@ -23,6 +23,7 @@
 #include "core/atomic_file.h"
 #include "core/depth_layers.h"
 #include "core/error.h"
+#include "core/json_fields.h"
 
 namespace codedvo {
 namespace {
@@ -193,6 +194,7 @@ DeepLayers FromHeader(const Imf::Header& header, const fs::path& path) {
   DeepLayers l;
   l.width = window.max.x + 1;
   l.height = window.max.y + 1;
+  CheckJsonDepth(depths->value(), path.string() + ": " + kDepthsAttribute);
   const nlohmann::json parsed = nlohmann::json::parse(depths->value(), nullptr, false);
   if (!parsed.is_array() || !std::all_of(parsed.begin(), parsed.end(),
                                          [](const nlohmann::json& v) { return v.is_number(); }))

@@ -28,13 +28,40 @@ void JsonFields::Finish() const {
   }
 }
 
-nlohmann::json ReadJsonFile(const std::string& path) {
-  const std::string text = ReadTextFile(path);
+void CheckJsonDepth(const std::string& text, const std::string& source) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '{' || c == '[') {
+      if (++depth > kMaxJsonDepth)
+        throw Error(source + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                    " levels");
+    } else if ((c == '}' || c == ']') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
+nlohmann::json ParseJsonText(const std::string& text, const std::string& source) {
+  CheckJsonDepth(text, source);
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw Error(path + ": invalid JSON: " + e.what());
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(source + ": invalid JSON: " + e.what());
   }
+}
+
+nlohmann::json ReadJsonFile(const std::string& path) {
+  return ParseJsonText(ReadTextFile(path), path);
 }
 
 }  // namespace codedvo

@@ -47,7 +47,21 @@ class JsonFields {
   std::set<std::string> seen_;
 };
 
-// Parses a JSON file; throws naming the file and the parse error.
+// The deepest nesting of objects and arrays any JSON the project reads may have. Deeper input
+// would overflow the stack in nlohmann's recursive copy and dump (and tinygltf's conversion).
+inline constexpr int kMaxJsonDepth = 64;
+
+// Throws "<source>: JSON nested deeper than 64 levels" if text opens more than kMaxJsonDepth
+// objects/arrays at once (brackets inside strings do not count). Scans without parsing, so it
+// can guard third-party parsers (tinygltf); text need not be valid JSON.
+void CheckJsonDepth(const std::string& text, const std::string& source);
+
+// Parses JSON text read from source (a file, or "file: attribute X"); throws naming source for
+// nesting deeper than kMaxJsonDepth or a parse error. Every JSON the project reads goes through
+// it or ReadJsonFile.
+nlohmann::json ParseJsonText(const std::string& text, const std::string& source);
+
+// Reads and parses a JSON file (ParseJsonText); throws naming the file.
 nlohmann::json ReadJsonFile(const std::string& path);
 
 }  // namespace codedvo

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/image_io.h"
+#include "core/json_fields.h"
 
 namespace codedvo::optics {
 namespace {
@@ -82,13 +83,16 @@ double DepthOfPart(const OIIO::ImageSpec& spec, const std::filesystem::path& pat
 
 void ReadBankMetadata(const OIIO::ImageSpec& spec, const std::filesystem::path& path,
                       PsfBank* bank) {
+  const std::string where = path.string() + ": EXR attribute ";
   try {
     const std::string wavelengths = spec.get_string_attribute(kWavelengthsAttribute);
     if (!wavelengths.empty()) {
-      bank->wavelengths_m = nlohmann::json::parse(wavelengths).get<std::array<double, 3>>();
+      bank->wavelengths_m =
+          ParseJsonText(wavelengths, where + kWavelengthsAttribute).get<std::array<double, 3>>();
     }
     const std::string parameters = spec.get_string_attribute(kParametersAttribute);
-    if (!parameters.empty()) bank->parameters = nlohmann::json::parse(parameters);
+    if (!parameters.empty())
+      bank->parameters = ParseJsonText(parameters, where + kParametersAttribute);
   } catch (const nlohmann::json::exception& e) {
     ThrowFileError(path, std::string("bad PSF bank metadata: ") + e.what());
   }

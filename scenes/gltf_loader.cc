@@ -23,6 +23,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/json_fields.h"
 #include "core/srgb.h"
 
 namespace codedvo::scenes {
@@ -143,11 +144,13 @@ tinygltf::Model ParseModel(const fs::path& path) {
       ThrowFileError(path, "truncated .glb (header length " +
                                std::to_string(bytes.size() >= 12 ? ReadU32(bytes, 8) : 0) +
                                " bytes, file " + std::to_string(bytes.size()) + " bytes)");
+    if (bytes.size() >= 20) CheckJsonDepth(bytes.substr(20, ReadU32(bytes, 12)), path.string());
     const std::string data = meshopt ? PatchGlb(bytes, path) : bytes;
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
                                      reinterpret_cast<const unsigned char*>(data.data()),
                                      static_cast<unsigned int>(data.size()), base_dir);
   } else {
+    CheckJsonDepth(bytes, path.string());
     const std::string text = meshopt ? PatchMeshoptFallbacks(bytes, path) : bytes;
     ok = loader.LoadASCIIFromString(&model, &err, &warn, text.data(),
                                     static_cast<unsigned int>(text.size()), base_dir);

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include "core/atomic_file.h"
+#include "tests/core/test_dir.h"
+#include "tests/test_util.h"
+
 namespace codedvo {
 namespace {
 
@@ -42,6 +46,45 @@ TEST(JsonFields, WrongTypeNamesTheKey) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("'a'"), std::string::npos);
   }
+}
+
+// depth brackets of open, then depth of close (no values inside).
+std::string Nested(int depth, char open, char close) {
+  return std::string(depth, open) + std::string(depth, close);
+}
+
+// A 100,000-deep object or array used to overflow the stack (recursive copy in nlohmann); every
+// JSON reader now stops at kMaxJsonDepth with one line naming the source.
+TEST(JsonDepth, DeepObjectAndArrayAreOneLineErrors) {
+  std::string object;
+  for (int i = 0; i < 100000; ++i)
+    object += "{\"a\":";
+  object += "1" + std::string(100000, '}');
+  const std::string expected = "deep.json: JSON nested deeper than 64 levels";
+  EXPECT_EQ(testing::ErrorOf([&] { ParseJsonText(object, "deep.json"); }), expected);
+  EXPECT_EQ(testing::ErrorOf([&] { ParseJsonText(Nested(100000, '[', ']'), "deep.json"); }),
+            expected);
+  testing::TempDir dir;
+  WriteTextFileAtomically(dir / "deep.json", Nested(100000, '[', ']'));
+  EXPECT_EQ(testing::ErrorOf([&] { ReadJsonFile((dir / "deep.json").string()); }),
+            (dir / "deep.json").string() + ": JSON nested deeper than 64 levels");
+}
+
+TEST(JsonDepth, SixtyFourLevelsAreAcceptedAndBracketsInStringsDoNotCount) {
+  const nlohmann::json at_limit = ParseJsonText(Nested(kMaxJsonDepth, '[', ']'), "ok.json");
+  const nlohmann::json* inner = &at_limit;
+  int depth = 1;
+  for (; !inner->empty(); ++depth)
+    inner = &(*inner)[0];
+  EXPECT_EQ(depth, 64);
+  EXPECT_EQ(testing::ErrorOf([] { ParseJsonText(Nested(65, '[', ']'), "x.json"); }),
+            "x.json: JSON nested deeper than 64 levels");
+  const std::string text = "{\"s\": \"" + std::string(100, '[') + "\\\"{\"}";
+  EXPECT_EQ(ParseJsonText(text, "s.json")["s"], std::string(100, '[') + "\"{");
+  EXPECT_EQ(testing::ErrorOf([] {
+              ParseJsonText("{\"a\": }", "bad.json");
+            }).rfind("bad.json: invalid JSON: ", 0),
+            0u);
 }
 
 }  // namespace

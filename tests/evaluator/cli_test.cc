@@ -27,6 +27,7 @@ namespace codedvo {
 namespace {
 
 using testing::CliResult;
+using testing::ErrorOf;
 using testing::RunCli;
 
 std::string Q(const std::filesystem::path& p) {
@@ -160,6 +161,28 @@ TEST(EvalCli, BadInputsFailCleanly) {
         << run.output;
     EXPECT_EQ(std::count(run.output.begin(), run.output.end(), '\n'), 1) << run.output;
     EXPECT_EQ(testing::CountEntries(dir / "out"), 0) << "output written for " << c.name;
+  }
+}
+
+// A record whose stats are nested 100,000 deep used to overflow the stack (exit 139); now it is
+// one line naming the file, exit status 1, and nothing written.
+TEST(EvalCli, TableRejectsDeeplyNestedRecords) {
+  testing::TempDir dir;
+  std::string object = "{\"info\": {}, \"stats\": ";
+  for (int i = 0; i < 100000; ++i)
+    object += "{\"a\": ";
+  WriteTextFileAtomically(dir / "object.json", object + "1" + std::string(100001, '}'));
+  WriteTextFileAtomically(dir / "array.json",
+                          "{\"info\": {}, \"stats\": {\"a\": " + std::string(100000, '[') +
+                              std::string(100000, ']') + "}}");
+  for (const std::string name : {"object.json", "array.json"}) {
+    const CliResult run = RunCli("table " + Q(dir / name) + " --out " + Q(dir / "out/t.md"));
+    EXPECT_EQ(run.status, 1);
+    EXPECT_EQ(run.output,
+              "codedvo: error: " + (dir / name).string() + ": JSON nested deeper than 64 levels\n");
+    EXPECT_EQ(ErrorOf([&] { ReadResultRecord(dir / name); }),
+              (dir / name).string() + ": JSON nested deeper than 64 levels");
+    EXPECT_FALSE(std::filesystem::exists(dir / "out"));
   }
 }
 

@@ -148,6 +148,27 @@ TEST(GltfLoader, MissingCorruptAndTruncatedFilesNameTheFile) {
   EXPECT_NE(truncated.find("truncated"), std::string::npos) << truncated;
 }
 
+// tinygltf converts extras and extensions recursively: a 100,000-deep value is rejected before it
+// parses, in .gltf and in a .glb's JSON chunk.
+TEST(GltfLoader, DeeplyNestedJsonIsAnError) {
+  testing::TempDir dir;
+  const std::string deep =
+      "{\"asset\": {\"version\": \"2.0\", \"extras\": " + std::string(100000, '[') +
+      std::string(100000, ']') + "}}";
+  WriteBytes(dir / "deep.gltf", deep);
+  EXPECT_EQ(ErrorOf([&] { LoadGltfScene(dir / "deep.gltf"); }),
+            (dir / "deep.gltf").string() + ": JSON nested deeper than 64 levels");
+  std::string glb = "glTF";
+  const auto u32 = [&glb](uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
+  u32(2);
+  u32(static_cast<uint32_t>(20 + deep.size()));
+  u32(static_cast<uint32_t>(deep.size()));
+  glb += "JSON" + deep;
+  WriteBytes(dir / "deep.glb", glb);
+  EXPECT_EQ(ErrorOf([&] { LoadGltfScene(dir / "deep.glb"); }),
+            (dir / "deep.glb").string() + ": JSON nested deeper than 64 levels");
+}
+
 TEST(GltfLoader, MissingTextureIsAnError) {
   testing::TempDir dir;
   fs::copy_file(kFixture, dir / "tiny.gltf");  // Without tiny.png beside it.
