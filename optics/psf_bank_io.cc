@@ -44,6 +44,9 @@ void WriteExrParts(const std::filesystem::path& temp, const std::filesystem::pat
     spec.channelnames = {"R", "G", "B"};
     spec.alpha_channel = -1;
     spec.attribute("compression", "zip");
+    // Without a DateTime OpenImageIO stamps the time of writing (capDate): the same bank must
+    // give the same bytes (as core/image_io.cc does for every other EXR).
+    spec.attribute("DateTime", "");
     spec.attribute("oiio:subimagename", PartName(d));
     const double depth_m = bank.depths_m[d];
     spec.attribute(kDepthAttribute, OIIO::TypeDesc::DOUBLE, &depth_m);

@@ -36,3 +36,6 @@ codedvo_test(test_renderer SOURCES renderer/renderer_test.cc renderer/sequence_t
   renderer/alpha_test.cc renderer/normal_map_test.cc renderer/options_test.cc
   DEPS codedvo_renderer)
 add_dependencies(test_renderer codedvo)
+# Reproducible bytes: renders, batch codes and PSF banks compared byte for byte (runs the CLI).
+codedvo_test(test_reproducible SOURCES core/reproducible_test.cc DEPS codedvo_core)
+add_dependencies(test_reproducible codedvo)
