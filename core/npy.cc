@@ -90,7 +90,9 @@ NpyArray ReadNpy(const std::filesystem::path& path) {
                              " bytes, found " + std::to_string(bytes.size() - offset));
   }
   array.values.resize(count);
-  if (item_size == 4) {
+  if (count == 0) {
+    // An empty array (a 0 in the shape): nothing to copy, and memcpy may not take null.
+  } else if (item_size == 4) {
     std::memcpy(array.values.data(), bytes.data() + offset, count * 4);
   } else {
     for (size_t i = 0; i < count; ++i) {

@@ -47,6 +47,20 @@ TEST(Npy, RejectsBadMagicAndTruncation) {
   }
 }
 
+// A shape with a 0 (found by fuzz_npy) passed a null pointer to memcpy (UBSan under make
+// test-sanitize); it reads as an empty array.
+TEST(Npy, EmptyArrayReadsWithItsShape) {
+  testing::TempDir dir;
+  const std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (0, 3, 3, 3), }";
+  std::string bytes = std::string("\x93NUMPY\x01\x00", 8) + '\x76' + '\x00' + header;
+  bytes += std::string(10 + 118 - bytes.size() - 1, ' ') + '\n';
+  bytes += std::string(12, '\x3e');
+  std::ofstream(dir / "empty.npy", std::ios::binary) << bytes;
+  const NpyArray array = ReadNpy(dir / "empty.npy");
+  EXPECT_EQ(array.shape, (std::vector<size_t>{0, 3, 3, 3}));
+  EXPECT_TRUE(array.values.empty());
+}
+
 TEST(Npy, RejectsOtherDtypes) {
   testing::TempDir dir;
   std::string header = "{'descr': '<i4', 'fortran_order': False, 'shape': (2,), }";
