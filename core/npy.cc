@@ -1,5 +1,7 @@
 #include "core/npy.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -32,6 +34,8 @@ std::vector<size_t> ParseShape(const std::string& header, const std::filesystem:
     const auto first = item.find_first_not_of(" \t");
     if (first == std::string::npos) continue;
     try {
+      // std::stoul accepts "-2" (wrapping to a huge size): a dimension is digits only.
+      if (!std::isdigit(static_cast<unsigned char>(item[first]))) throw std::invalid_argument(item);
       shape.push_back(std::stoul(item.substr(first)));
     } catch (const std::exception&) {
       ThrowFileError(path, "npy header has a bad shape '" + dims + "'");
@@ -84,6 +88,16 @@ NpyArray ReadNpy(const std::filesystem::path& path) {
     item_size = 8;
   } else {
     ThrowFileError(path, "dtype '" + descr + "' is not supported (need little-endian float32)");
+  }
+  // Checked without overflow, so that a shape whose product wraps cannot pass for a small one.
+  bool overflow = false;
+  size_t checked = 1;
+  for (size_t d : array.shape)
+    overflow = __builtin_mul_overflow(checked, d, &checked) || overflow;
+  const bool empty = std::count(array.shape.begin(), array.shape.end(), size_t{0}) > 0;
+  if (!empty && (overflow || checked > (bytes.size() - offset) / item_size)) {
+    ThrowFileError(path, "truncated .npy data: shape needs more bytes than the file's " +
+                             std::to_string(bytes.size() - offset));
   }
   if (bytes.size() < offset + count * item_size) {
     ThrowFileError(path, "truncated .npy data: expected " + std::to_string(count * item_size) +

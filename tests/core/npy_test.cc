@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "tests/core/test_dir.h"
+#include "tests/test_util.h"
 
 namespace codedvo {
 namespace {
@@ -59,6 +60,20 @@ TEST(Npy, EmptyArrayReadsWithItsShape) {
   const NpyArray array = ReadNpy(dir / "empty.npy");
   EXPECT_EQ(array.shape, (std::vector<size_t>{0, 3, 3, 3}));
   EXPECT_TRUE(array.values.empty());
+}
+
+// A negative dimension (std::stoul wraps it) or a shape whose product overflows threw
+// std::length_error from vector::resize (found by fuzz_npy); now both are errors naming the file.
+TEST(Npy, NegativeAndOverflowingShapesAreErrors) {
+  testing::TempDir dir;
+  for (const std::string shape : {"(-2, 3)", "(4294967296, 4294967297)", "(99999999999, 3)"}) {
+    const std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': " + shape + ", }";
+    std::string bytes = std::string("\x93NUMPY\x01\x00", 8) + '\x76' + '\x00' + header;
+    bytes += std::string(10 + 118 - bytes.size() - 1, ' ') + '\n' + std::string(24, '\0');
+    std::ofstream(dir / "bad.npy", std::ios::binary) << bytes;
+    const std::string error = testing::ErrorOf([&] { ReadNpy(dir / "bad.npy"); });
+    EXPECT_EQ(error.rfind((dir / "bad.npy").string() + ": ", 0), 0u) << shape << ": " << error;
+  }
 }
 
 TEST(Npy, RejectsOtherDtypes) {
