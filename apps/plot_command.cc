@@ -201,7 +201,10 @@ std::vector<DepthGridColumn> DepthPlotColumns(
     return ReadDepth(dataset ? frames.Frame(stem).depth : FileForStem(flags.gt, stem, "--gt"),
                      frames.gt_scale);
   });
-  for (const auto& [label, path] : preds) {
+  for (const auto& pred : preds) {
+    // Plain references: lambdas cannot capture structured bindings before C++20 (clang says so).
+    const auto& label = pred.first;
+    const auto& path = pred.second;
     add_column(label, true, [&](const std::string& stem) {
       return ReadDepth(FileForStem(path, stem, "--pred " + label), pred_scale);
     });
