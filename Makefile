@@ -11,7 +11,11 @@ CMAKE_FLAGS ?=
 # test (no recovery); LeakSanitizer runs at every exit, with only the third-party leaks of
 # tests/sanitize/lsan.supp suppressed.
 SANITIZE_DIR ?= build-sanitize
-SANITIZE_ENV := ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:check_initialization_order=1 \
+# The suite takes full malloc stacks (fast_unwind_on_malloc=0, about 10 % slower): the fast
+# unwinder stops in uninstrumented libstdc++, before the OpenImageIO frame the suppression names.
+# The fuzz targets keep fast stacks (5x more executions) except gltf (tests/fuzz/run).
+SANITIZE_ASAN := detect_leaks=1:strict_string_checks=1:check_initialization_order=1
+SANITIZE_ENV = ASAN_OPTIONS=$(SANITIZE_ASAN)$(1) \
   LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # make fuzz: every libFuzzer target (tests/fuzz) for FUZZ_SECONDS on its seed corpus.
@@ -39,12 +43,12 @@ sanitize-configure: setup
 	  -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g" $(CMAKE_FLAGS) >/dev/null
 
 test-sanitize: sanitize-configure
-	@$(SANITIZE_ENV) cmake --build $(SANITIZE_DIR) -j $(JOBS)
-	@cd $(SANITIZE_DIR) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS)
+	@$(call SANITIZE_ENV,:fast_unwind_on_malloc=0) cmake --build $(SANITIZE_DIR) -j $(JOBS)
+	@cd $(SANITIZE_DIR) && $(call SANITIZE_ENV,:fast_unwind_on_malloc=0) ctest --output-on-failure -j $(JOBS)
 
 fuzz: sanitize-configure
 	@cmake --build $(SANITIZE_DIR) -j $(JOBS) --target fuzz_all
-	@$(SANITIZE_ENV) tests/fuzz/run $(SANITIZE_DIR) $(FUZZ_SECONDS)
+	@$(call SANITIZE_ENV,) tests/fuzz/run $(SANITIZE_DIR) $(FUZZ_SECONDS)
 
 demo: build
 	@scripts/demo $(BUILD_DIR)/bin/codedvo out/demo
