@@ -22,6 +22,10 @@ class Error : public std::runtime_error {
 // "got <value>" part of messages.
 std::string NumberText(double value);
 
+// text with each control character (newline, tab, ...) written as \n, \t or \xNN, for quoting
+// user text (a JSON key) in a message that must stay one line.
+std::string PrintableText(const std::string& text);
+
 // Throws Error(message) unless condition holds.
 inline void Ensure(bool condition, const std::string& message) {
   if (!condition) throw Error(message);

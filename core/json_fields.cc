@@ -24,7 +24,8 @@ nlohmann::json JsonFields::Object(const std::string& key) {
 
 void JsonFields::Finish() const {
   for (const auto& item : object_.items()) {
-    if (!seen_.count(item.key())) throw Error(context_ + ": unknown key '" + item.key() + "'");
+    if (!seen_.count(item.key()))
+      throw Error(context_ + ": unknown key '" + PrintableText(item.key()) + "'");
   }
 }
 

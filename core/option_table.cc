@@ -23,8 +23,9 @@ void Reject(const nlohmann::json& object, const std::string& path,
       prefix = prefix || IsPrefix(key, k);
     }
     if (field) continue;
-    if (!prefix) throw Error(context + ": unknown key '" + key + "'");
-    if (!item.value().is_object()) throw Error(context + ": key '" + key + "' must be an object");
+    if (!prefix) throw Error(context + ": unknown key '" + PrintableText(key) + "'");
+    if (!item.value().is_object())
+      throw Error(context + ": key '" + PrintableText(key) + "' must be an object");
     Reject(item.value(), key, keys, context);
   }
 }

@@ -36,6 +36,14 @@ TEST(JsonFields, UnknownKeyIsAnErrorNamingKeyAndFile) {
   }
 }
 
+// A key with a newline (found by fuzz_options_json) made a two-line message; control characters
+// are escaped so that the error stays one line.
+TEST(JsonFields, UnknownKeyWithControlCharactersStaysOneLine) {
+  const nlohmann::json object = ParseJsonText("{\"a\\nb\\t\\u0001\": 1}", "cfg.json");
+  JsonFields fields(object, "cfg.json");
+  EXPECT_EQ(testing::ErrorOf([&] { fields.Finish(); }), "cfg.json: unknown key 'a\\nb\\t\\x01'");
+}
+
 TEST(JsonFields, WrongTypeNamesTheKey) {
   const nlohmann::json object = {{"a", "not a number"}};
   JsonFields fields(object, "cfg.json");
