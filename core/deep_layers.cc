@@ -23,6 +23,7 @@
 #include "core/atomic_file.h"
 #include "core/depth_layers.h"
 #include "core/error.h"
+#include "core/json_fields.h"
 #include "core/limits.h"
 
 namespace codedvo {
@@ -195,6 +196,7 @@ DeepLayers FromHeader(const Imf::Header& header, const fs::path& path) {
   CheckImageSize(path, "the layer file", int64_t{window.max.x} + 1, int64_t{window.max.y} + 1, 1);
   l.width = window.max.x + 1;
   l.height = window.max.y + 1;
+  CheckJsonDepth(depths->value(), path.string() + ": " + kDepthsAttribute);
   const nlohmann::json parsed = nlohmann::json::parse(depths->value(), nullptr, false);
   if (!parsed.is_array() || !std::all_of(parsed.begin(), parsed.end(),
                                          [](const nlohmann::json& v) { return v.is_number(); }))

@@ -27,6 +27,10 @@ std::string NumberText(double value);
 // into an Error.
 std::string OneLine(const std::string& text);
 
+// text with each control character (newline, tab, ...) written as \n, \t or \xNN, for quoting
+// user text (a JSON key) in a message that must stay one line.
+std::string PrintableText(const std::string& text);
+
 // Throws Error(message) unless condition holds.
 inline void Ensure(bool condition, const std::string& message) {
   if (!condition) throw Error(message);

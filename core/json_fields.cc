@@ -24,17 +24,45 @@ nlohmann::json JsonFields::Object(const std::string& key) {
 
 void JsonFields::Finish() const {
   for (const auto& item : object_.items()) {
-    if (!seen_.count(item.key())) throw Error(context_ + ": unknown key '" + item.key() + "'");
+    if (!seen_.count(item.key()))
+      throw Error(context_ + ": unknown key '" + PrintableText(item.key()) + "'");
+  }
+}
+
+void CheckJsonDepth(const std::string& text, const std::string& source) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '{' || c == '[') {
+      if (++depth > kMaxJsonDepth)
+        throw Error(source + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                    " levels");
+    } else if ((c == '}' || c == ']') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
+nlohmann::json ParseJsonText(const std::string& text, const std::string& source) {
+  CheckJsonDepth(text, source);
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(source + ": invalid JSON: " + e.what());
   }
 }
 
 nlohmann::json ReadJsonFile(const std::string& path) {
-  const std::string text = ReadTextFile(path);
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e400.
-    throw Error(path + ": invalid JSON: " + e.what());
-  }
+  return ParseJsonText(ReadTextFile(path), path);
 }
 
 }  // namespace codedvo

@@ -1,5 +1,7 @@
 #include "core/npy.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -103,6 +105,16 @@ NpyArray ReadNpy(const std::filesystem::path& path) {
     item_size = 8;
   } else {
     ThrowFileError(path, "dtype '" + descr + "' is not supported (need little-endian float32)");
+  }
+  // Checked without overflow, so that a shape whose product wraps cannot pass for a small one.
+  bool overflow = false;
+  size_t checked = 1;
+  for (size_t d : array.shape)
+    overflow = __builtin_mul_overflow(checked, d, &checked) || overflow;
+  const bool empty = std::count(array.shape.begin(), array.shape.end(), size_t{0}) > 0;
+  if (!empty && (overflow || checked > (bytes.size() - offset) / item_size)) {
+    ThrowFileError(path, "truncated .npy data: shape needs more bytes than the file's " +
+                             std::to_string(bytes.size() - offset));
   }
   if (bytes.size() < offset + count * item_size) {
     ThrowFileError(path, "truncated .npy data: expected " + std::to_string(count * item_size) +

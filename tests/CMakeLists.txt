@@ -41,3 +41,7 @@ add_dependencies(test_renderer codedvo)
 codedvo_test(test_bad_input SOURCES apps/bad_input_test.cc
   DEPS codedvo_core nlohmann_json::nlohmann_json)
 add_dependencies(test_bad_input codedvo)
+
+# Reproducible bytes: renders, batch codes and PSF banks compared byte for byte (runs the CLI).
+codedvo_test(test_reproducible SOURCES core/reproducible_test.cc DEPS codedvo_core)
+add_dependencies(test_reproducible codedvo)

@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "tests/core/test_dir.h"
+#include "tests/test_util.h"
 
 namespace codedvo {
 namespace {
@@ -44,6 +45,34 @@ TEST(Npy, RejectsBadMagicAndTruncation) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("ok.npy"), std::string::npos) << e.what();
+  }
+}
+
+// A shape with a 0 (found by fuzz_npy) passed a null pointer to memcpy (UBSan under make
+// test-sanitize); it reads as an empty array.
+TEST(Npy, EmptyArrayReadsWithItsShape) {
+  testing::TempDir dir;
+  const std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (0, 3, 3, 3), }";
+  std::string bytes = std::string("\x93NUMPY\x01\x00", 8) + '\x76' + '\x00' + header;
+  bytes += std::string(10 + 118 - bytes.size() - 1, ' ') + '\n';
+  bytes += std::string(12, '\x3e');
+  std::ofstream(dir / "empty.npy", std::ios::binary) << bytes;
+  const NpyArray array = ReadNpy(dir / "empty.npy");
+  EXPECT_EQ(array.shape, (std::vector<size_t>{0, 3, 3, 3}));
+  EXPECT_TRUE(array.values.empty());
+}
+
+// A negative dimension (std::stoul wraps it) or a shape whose product overflows threw
+// std::length_error from vector::resize (found by fuzz_npy); now both are errors naming the file.
+TEST(Npy, NegativeAndOverflowingShapesAreErrors) {
+  testing::TempDir dir;
+  for (const std::string shape : {"(-2, 3)", "(4294967296, 4294967297)", "(99999999999, 3)"}) {
+    const std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': " + shape + ", }";
+    std::string bytes = std::string("\x93NUMPY\x01\x00", 8) + '\x76' + '\x00' + header;
+    bytes += std::string(10 + 118 - bytes.size() - 1, ' ') + '\n' + std::string(24, '\0');
+    std::ofstream(dir / "bad.npy", std::ios::binary) << bytes;
+    const std::string error = testing::ErrorOf([&] { ReadNpy(dir / "bad.npy"); });
+    EXPECT_EQ(error.rfind((dir / "bad.npy").string() + ": ", 0), 0u) << shape << ": " << error;
   }
 }
 
