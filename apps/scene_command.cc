@@ -8,6 +8,7 @@
 
 #include "apps/commands.h"
 #include "apps/flag_names.h"
+#include "core/atomic_file.h"
 #include "core/run_record.h"
 #include "scenes/builtin_scenes.h"
 #include "scenes/gltf_writer.h"
@@ -64,7 +65,8 @@ void AddSceneCommand(CLI::App& app, const CommandContext& context) {
   exp_cmd->add_option("out", exp->out, "Output .glb file")->required();
   exp_cmd->callback(NamingFlags(fields, [exp, &context] {
     const scenes::Scene s = Load(*exp);
-    scenes::WriteGlb(s, exp->out);
+    AtomicFileSet outputs;  // The .glb and its record are committed together.
+    outputs.Write(exp->out, [&](const std::filesystem::path& temp) { scenes::WriteGlb(s, temp); });
     RunRecord record;
     record.stage = "scene export";
     record.inputs = {{"scene", exp->source}};
@@ -73,7 +75,10 @@ void AddSceneCommand(CLI::App& app, const CommandContext& context) {
     record.stats = Summary(s);
     std::filesystem::path rec = exp->out;
     rec.replace_extension(".json");
-    WriteRunRecord(rec, context.command_line, record);
+    outputs.Write(rec, [&](const std::filesystem::path& temp) {
+      WriteRunRecord(temp, context.command_line, record);
+    });
+    outputs.Commit();
     std::printf("wrote %s (%zu triangles)\n", exp->out.string().c_str(), s.triangles.size());
   }));
 }

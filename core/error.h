@@ -9,10 +9,17 @@
 
 namespace codedvo {
 
-// The one exception type the project throws on bad input or failed I/O.
+// text with each control character (newline, tab, ...) written as \n, \t or \xNN, for quoting
+// user text (a JSON key) in a message that must stay one line.
+std::string PrintableText(const std::string& text);
+
+// The one exception type the project throws on bad input or failed I/O. Its message is always one
+// line: control characters that reach it from quoted file content (an .npy dtype, a CSV token)
+// are escaped by PrintableText, so main() never prints a second line.
 class Error : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit Error(const std::string& message) : std::runtime_error(PrintableText(message)) {}
+  explicit Error(const char* message) : Error(std::string(message)) {}
 };
 
 // Throws Error("<path>: <message>").
@@ -26,10 +33,6 @@ std::string NumberText(double value);
 // trailing blanks are dropped. For third-party messages (OpenImageIO, libpng, OpenCV) that go
 // into an Error.
 std::string OneLine(const std::string& text);
-
-// text with each control character (newline, tab, ...) written as \n, \t or \xNN, for quoting
-// user text (a JSON key) in a message that must stay one line.
-std::string PrintableText(const std::string& text);
 
 // Throws Error(message) unless condition holds.
 inline void Ensure(bool condition, const std::string& message) {

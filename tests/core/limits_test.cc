@@ -17,8 +17,10 @@ namespace {
 
 using testing::ErrorOf;
 
-void WriteRawNpy(const std::filesystem::path& path, const std::string& shape, size_t bytes) {
-  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + shape + "), }\n";
+void WriteRawNpy(const std::filesystem::path& path, const std::string& shape, size_t bytes,
+                 const std::string& descr = "<f4") {
+  std::string header =
+      "{'descr': '" + descr + "', 'fortran_order': False, 'shape': (" + shape + "), }\n";
   std::string file = std::string("\x93NUMPY\x01\x00", 8);
   file.push_back(static_cast<char>(header.size() & 0xff));
   file.push_back(static_cast<char>(header.size() >> 8));
@@ -54,6 +56,23 @@ TEST(Limits, OneLineFoldsThirdPartyLineBreaks) {
             "Read error: hit end of file; PNG read error: IDAT; PNG library error");
   EXPECT_EQ(OneLine("  plain  "), "plain");
   EXPECT_EQ(OneLine("\n\n"), "");
+}
+
+TEST(Limits, ErrorMessagesAreAlwaysOneLine) {
+  EXPECT_STREQ(Error("a\nb\tc\x01").what(), "a\\nb\\tc\\x01");
+  EXPECT_EQ(ErrorOf([] { ThrowFileError("x\ny.npy", "bad"); }), "x\\ny.npy: bad");
+}
+
+TEST(Npy, QuotedHeaderTextStaysOnOneLine) {
+  // make fuzz found this: a dtype with a newline in it made a two-line message.
+  testing::TempDir dir;
+  WriteRawNpy(dir / "dtype.npy", "1, 3", 12, "__\n__");
+  EXPECT_EQ(ErrorOf([&] { ReadNpy(dir / "dtype.npy"); }),
+            (dir / "dtype.npy").string() +
+                ": dtype '__\\n__' is not supported (need little-endian float32)");
+  WriteRawNpy(dir / "shape.npy", "1,\n-3", 12);
+  EXPECT_EQ(ErrorOf([&] { ReadNpy(dir / "shape.npy"); }),
+            (dir / "shape.npy").string() + ": npy header has a bad shape '1,\\n-3'");
 }
 
 TEST(Npy, ShapesAreCheckedBeforeAllocating) {
