@@ -23,6 +23,7 @@
 #include "core/atomic_file.h"
 #include "core/depth_layers.h"
 #include "core/error.h"
+#include "core/exr_header.h"
 #include "core/json_fields.h"
 #include "core/limits.h"
 
@@ -246,7 +247,7 @@ void ReadSamples(Imf::DeepScanLineInputPart& part, DeepLayers* l, const fs::path
 }
 
 DeepLayers ReadDeepFile(const fs::path& path, bool samples) {
-  if (!fs::exists(path)) ThrowFileError(path, "file not found");
+  CheckExrHeader(path);
   DeepLayers l;
   try {
     Imf::MultiPartInputFile file(path.c_str());

@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/exr_header.h"
 #include "core/limits.h"
 #include "core/npy.h"
 #include "core/srgb.h"
@@ -113,6 +114,7 @@ bool ReadCodes(OIIO::ImageInput* input, Image* image) {
 Image ReadOiioImage(const std::filesystem::path& path, ImageFileInfo* info) {
   if (!std::filesystem::exists(path)) ThrowFileError(path, "file not found");
   if (LowerExtension(path) == ".png") CheckPngFile(path, false);
+  if (LowerExtension(path) == ".exr") CheckExrHeader(path);
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // Keep stored values; never premultiply.
   auto input = OIIO::ImageInput::open(path.string(), &config);
@@ -281,6 +283,7 @@ void ReadImageSize(const std::filesystem::path& path, int* width, int* height) {
   }
   if (!std::filesystem::exists(path)) ThrowFileError(path, "file not found");
   if (ext == ".png") CheckPngFile(path, true);
+  if (ext == ".exr") CheckExrHeader(path);
   auto input = OIIO::ImageInput::open(path.string());
   if (!input) ThrowFileError(path, "cannot read image: " + OneLine(OIIO::geterror()));
   CheckImageSize(path, "the image", input->spec().width, input->spec().height,

@@ -1,5 +1,7 @@
 #include "core/json_fields.h"
 
+#include <cmath>
+
 #include "core/atomic_file.h"
 
 namespace codedvo {
@@ -63,6 +65,24 @@ nlohmann::json ParseJsonText(const std::string& text, const std::string& source)
 
 nlohmann::json ReadJsonFile(const std::string& path) {
   return ParseJsonText(ReadTextFile(path), path);
+}
+
+void CheckJsonInteger(const nlohmann::json& value, int64_t min, uint64_t max) {
+  bool fits = true;
+  if (value.is_number_unsigned()) {
+    fits = value.get<uint64_t>() <= max;
+  } else if (value.is_number_integer()) {
+    const int64_t v = value.get<int64_t>();
+    fits = v >= min && (v < 0 || static_cast<uint64_t>(v) <= max);
+  } else if (value.is_number_float()) {
+    // 2^64 as a double: max + 1.0 would round to it for uint64_t, so compare with < on it.
+    const double v = value.get<double>(), top = static_cast<double>(max);
+    fits = std::isfinite(v) && v == std::floor(v) && v >= static_cast<double>(min) &&
+           (v < top || (v == top && max < (uint64_t{1} << 53)));
+  }
+  if (!fits)
+    throw Error(value.dump() + " is not an integer in [" + std::to_string(min) + ", " +
+                std::to_string(max) + "]");
 }
 
 }  // namespace codedvo

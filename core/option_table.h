@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/enum_names.h"
+#include "core/json_fields.h"
 
 namespace codedvo {
 
@@ -72,7 +73,9 @@ class OptionTable {
   OptionTable& AddAt(std::string key, Access access, std::string help, FlagSpec flag = {}) {
     Field field = Base(std::move(key), std::move(help), std::move(flag));
     field.kind = KindOf<T>(&field.list_size);
-    field.set = [access](const nlohmann::json& value, Options* o) { access(*o) = value.get<T>(); };
+    field.set = [access](const nlohmann::json& value, Options* o) {
+      access(*o) = JsonAs<T>(value);
+    };
     field.get = [access](const Options& o) {
       Options copy = o;
       return nlohmann::json(access(copy));

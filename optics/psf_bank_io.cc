@@ -9,6 +9,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/exr_header.h"
 #include "core/image.h"
 #include "core/image_io.h"
 #include "core/json_fields.h"
@@ -105,7 +106,7 @@ void ReadBankMetadata(const OIIO::ImageSpec& spec, const std::filesystem::path& 
 }
 
 PsfBank ReadExrBank(const std::filesystem::path& path) {
-  if (!std::filesystem::is_regular_file(path)) ThrowFileError(path, "file not found");
+  CheckExrHeader(path);
   auto input = OIIO::ImageInput::open(path.string());
   if (!input) ThrowFileError(path, "cannot read EXR: " + OneLine(OIIO::geterror()));
   PsfBank bank;

@@ -196,6 +196,22 @@ std::vector<BadInput> FileRows() {
       {"unknown config key", "psf --config unknown.json --out bank.exr",
        [](const fs::path& d) { WriteBytes(d / "unknown.json", "{\"focus_distanse_m\": 1}"); }, 1,
        "unknown.json: unknown key 'focus_distanse_m'", "bank.exr"},
+      {"integer option out of its type's range (make fuzz found this)",
+       Code("rgb.png", "depth.npy", "--code-config seed.json"),
+       [](const fs::path& d) { WriteBytes(d / "seed.json", "{\"noise\": {\"seed\": 6.6e25}}"); }, 1,
+       "seed.json: key 'noise.seed': 6.6e+25 is not an integer in [0, 18446744073709551615]",
+       "coded.png"},
+      {"EXR attribute claiming more bytes than the file", "plot depth --gt claim.exr --out o.png",
+       [](const fs::path& d) {
+         ImageWriteOptions options;
+         options.string_attributes["note"] = "hello";
+         WriteImage(d / "claim.exr", Image(4, 3, 1, 1.0f), options);
+         std::string bytes = ReadTextFile(d / "claim.exr");
+         const size_t at = bytes.find(std::string("note\0string\0", 12)) + 12;
+         bytes.replace(at, 4, std::string("\xff\xff\xff\x7f", 4));
+         WriteBytes(d / "claim.exr", bytes);
+       },
+       1, "claim.exr: EXR attribute 'note' claims 2147483647 bytes", "o.png"},
       {"number out of JSON's range", "psf --config inf.json --out bank.exr",
        [](const fs::path& d) { WriteBytes(d / "inf.json", "{\"focus_distance_m\": 1e400}"); }, 1,
        "inf.json: invalid JSON", "bank.exr"},

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/atomic_file.h"
 #include "tests/core/test_dir.h"
 #include "tests/test_util.h"
@@ -63,6 +65,26 @@ std::string Nested(int depth, char open, char close) {
 
 // A 100,000-deep object or array used to overflow the stack (recursive copy in nlohmann); every
 // JSON reader now stops at kMaxJsonDepth with one line naming the source.
+TEST(JsonFields, IntegersMustBeWholeAndInRange) {
+  EXPECT_EQ(JsonAs<int>(nlohmann::json(3.0)), 3);
+  EXPECT_EQ(JsonAs<int64_t>(nlohmann::json(-9007199254740992.0)), -9007199254740992);
+  EXPECT_EQ(JsonAs<uint8_t>(nlohmann::json(255)), 255);
+  EXPECT_THROW(JsonAs<uint8_t>(nlohmann::json(256)), Error);
+  EXPECT_THROW(JsonAs<int>(nlohmann::json(1e30)), Error);
+  EXPECT_THROW(JsonAs<int64_t>(nlohmann::json(9.3e18)), Error);
+  EXPECT_THROW(JsonAs<uint64_t>(nlohmann::json(1.8446744073709552e19)), Error);  // 2^64
+  EXPECT_THROW(JsonAs<int>(nlohmann::json(std::nan(""))), Error);
+  EXPECT_THROW((JsonAs<std::array<int, 2>>(nlohmann::json::array({1, -1e12}))), Error);
+  EXPECT_EQ(JsonAs<double>(nlohmann::json(1e300)), 1e300);  // Only integers are range-checked.
+  EXPECT_THROW(JsonAs<int>(nlohmann::json("3")), nlohmann::json::exception);
+  testing::TempDir dir;
+  nlohmann::json config = {{"frames", 1e10}};
+  JsonFields fields(config, "c.json");
+  int frames = 0;
+  EXPECT_EQ(testing::ErrorOf([&] { fields.Get("frames", &frames); }),
+            "c.json: key 'frames': 10000000000.0 is not an integer in [-2147483648, 2147483647]");
+}
+
 TEST(JsonDepth, DeepObjectAndArrayAreOneLineErrors) {
   std::string object;
   for (int i = 0; i < 100000; ++i)

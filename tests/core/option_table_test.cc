@@ -84,6 +84,19 @@ TEST(OptionTable, BadKeysAndValuesNameTheKey) {
             std::string::npos);
   EXPECT_EQ(read({{"mode", "slow"}}),
             "toy.json: key 'mode': mode 'slow' is not one of fast, exact");
+  // make fuzz found this: nlohmann converts an out-of-range number to an integer with undefined
+  // behaviour, and a negative one to uint64_t by wrapping.
+  EXPECT_EQ(read({{"inner", {{"seed", 6.6e25}}}}),
+            "toy.json: key 'inner.seed': 6.6e+25 is not an integer in [0, 18446744073709551615]");
+  EXPECT_EQ(read({{"inner", {{"seed", -1}}}}),
+            "toy.json: key 'inner.seed': -1 is not an integer in [0, 18446744073709551615]");
+  EXPECT_EQ(read({{"count", 2.5}}),
+            "toy.json: key 'count': 2.5 is not an integer in [-2147483648, 2147483647]");
+  EXPECT_EQ(read({{"sizes", {1, 3e9}}}),
+            "toy.json: key 'sizes': 3000000000.0 is not an integer in [-2147483648, 2147483647]");
+  EXPECT_EQ(read({{"count", 4.0}, {"inner", {{"seed", 18446744073709551615ull}}}}), "");
+  EXPECT_EQ(toy.count, 4);
+  EXPECT_EQ(toy.inner.seed, 18446744073709551615ull);
 }
 
 TEST(OptionTable, FieldsCarryTheirFlagAndKind) {
