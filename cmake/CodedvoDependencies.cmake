@@ -7,6 +7,9 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 # pkg-config file instead.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(OpenEXR CONFIG REQUIRED)
+# libpng (CMake's FindPNG, target PNG::PNG): core decodes PNGs with it directly, with its own
+# error handlers (core/png_codec.h).
+find_package(PNG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Eigen3 CONFIG REQUIRED)

@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/limits.h"
 #include "core/npy.h"
+#include "core/png_codec.h"
 #include "core/srgb.h"
 
 namespace codedvo {
@@ -62,17 +63,34 @@ uint32_t Crc32(const unsigned char* bytes, size_t size) {
 
 namespace {
 
-uint32_t BigEndian32(const unsigned char* p) {
-  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3];
+// The first size bytes of path, or all of it if it is shorter. Unbuffered, so that a header read
+// asks the OS for those bytes only.
+std::string ReadFileStart(const std::filesystem::path& path, size_t size) {
+  if (std::filesystem::is_directory(path)) ThrowFileError(path, "is a folder, not a file");
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (!file) ThrowFileError(path, "cannot open file: " + std::string(std::strerror(errno)));
+  std::setvbuf(file, nullptr, _IONBF, 0);
+  std::string bytes(size, '\0');
+  bytes.resize(std::fread(&bytes[0], 1, size, file));
+  const bool failed = std::ferror(file) != 0;
+  std::fclose(file);
+  if (failed) ThrowFileError(path, "cannot read file");
+  return bytes;
 }
 
-// Throws naming path if the PNG file is not structurally whole (PngStructureProblem; with
-// header_only, only the chunks before the first IDAT, all that a header read decodes).
-void CheckPngFile(const std::filesystem::path& path, bool header_only) {
+// A PNG file, read once and decoded by libpng (core/png_codec.h): nothing reaches stderr.
+Image ReadPngImage(const std::filesystem::path& path, ImageFileInfo* info) {
+  if (!std::filesystem::exists(path)) ThrowFileError(path, "file not found");
   const std::string bytes = ReadTextFile(path);
-  const std::string problem = PngStructureProblem(
-      reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), header_only);
-  if (!problem.empty()) ThrowFileError(path, "corrupt or truncated image: " + problem);
+  PngInfo png;
+  Image image = DecodePng(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(),
+                          path.string(), &png);
+  if (info) {
+    info->bits_per_channel = png.bits_per_channel;
+    info->floating_point = false;
+    info->channel_names = DefaultChannelNames(png.channels);
+  }
+  return image;
 }
 
 Image ReadNpyImage(const std::filesystem::path& path, ImageFileInfo* info) {
@@ -97,22 +115,9 @@ Image ReadNpyImage(const std::filesystem::path& path, ImageFileInfo* info) {
   return image;
 }
 
-// Reads an 8/16-bit image's code values natively and stores code / (2^bits - 1): one
-// conversion, ours, so that a code always gives the same float (SrgbToLinearTable relies on it).
-template <typename T>
-bool ReadCodes(OIIO::ImageInput* input, Image* image) {
-  std::vector<T> codes(image->pixels.size());
-  const OIIO::TypeDesc type = sizeof(T) == 1 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
-  if (!input->read_image(0, 0, 0, image->channels, type, codes.data())) return false;
-  const float scale = sizeof(T) == 1 ? 255.0f : 65535.0f;
-  for (size_t i = 0; i < codes.size(); ++i)
-    image->pixels[i] = static_cast<float>(codes[i]) / scale;
-  return true;
-}
-
-Image ReadOiioImage(const std::filesystem::path& path, ImageFileInfo* info) {
+// An EXR file through OpenImageIO, as float (half channels widened).
+Image ReadExrImage(const std::filesystem::path& path, ImageFileInfo* info) {
   if (!std::filesystem::exists(path)) ThrowFileError(path, "file not found");
-  if (LowerExtension(path) == ".png") CheckPngFile(path, false);
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // Keep stored values; never premultiply.
   auto input = OIIO::ImageInput::open(path.string(), &config);
@@ -120,15 +125,8 @@ Image ReadOiioImage(const std::filesystem::path& path, ImageFileInfo* info) {
   const OIIO::ImageSpec& spec = input->spec();
   CheckImageSize(path, "the image", spec.width, spec.height, spec.nchannels);
   Image image(spec.width, spec.height, spec.nchannels);
-  bool read = false;
-  if (spec.format == OIIO::TypeDesc::UINT8) {
-    read = ReadCodes<uint8_t>(input.get(), &image);
-  } else if (spec.format == OIIO::TypeDesc::UINT16) {
-    read = ReadCodes<uint16_t>(input.get(), &image);
-  } else {
-    read = input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data());
-  }
-  if (!read) ThrowFileError(path, "corrupt or truncated image: " + OneLine(input->geterror()));
+  if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data()))
+    ThrowFileError(path, "corrupt or truncated image: " + OneLine(input->geterror()));
   if (info) {
     info->bits_per_channel = static_cast<int>(spec.format.size() * 8);
     info->floating_point = spec.format.basetype == OIIO::TypeDesc::FLOAT ||
@@ -226,26 +224,6 @@ void WriteOiioImage(const std::filesystem::path& temp, const std::filesystem::pa
 
 }  // namespace
 
-std::string PngStructureProblem(const unsigned char* bytes, size_t size, bool header_only) {
-  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  if (size < 8 || std::memcmp(bytes, kSignature, 8) != 0) return "not a PNG file (bad signature)";
-  size_t at = 8;
-  while (at + 12 <= size) {
-    const uint32_t length = BigEndian32(bytes + at);
-    const std::string type(reinterpret_cast<const char*>(bytes + at + 4), 4);
-    if (header_only && type == "IDAT") return "";
-    if (length > size - at - 12)
-      return "PNG chunk " + type + " at byte " + std::to_string(at) + " needs " +
-             std::to_string(length + 12) + " bytes, the file has " + std::to_string(size - at) +
-             " left (truncated file)";
-    if (Crc32(bytes + at + 4, length + 4) != BigEndian32(bytes + at + 8 + length))
-      return "PNG chunk " + type + " at byte " + std::to_string(at) + " fails its CRC check";
-    if (type == "IEND") return "";
-    at += 12 + length;
-  }
-  return "PNG ends after " + std::to_string(size) + " bytes without an IEND chunk (truncated file)";
-}
-
 std::string LowerExtension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -256,7 +234,8 @@ std::string LowerExtension(const std::filesystem::path& path) {
 Image ReadImage(const std::filesystem::path& path, ImageFileInfo* info) {
   const std::string ext = LowerExtension(path);
   if (ext == ".npy") return ReadNpyImage(path, info);
-  if (ext == ".png" || ext == ".exr") return ReadOiioImage(path, info);
+  if (ext == ".png") return ReadPngImage(path, info);
+  if (ext == ".exr") return ReadExrImage(path, info);
   ThrowFileError(path, "unsupported image extension '" + ext + "' (use .png, .exr or .npy)");
 }
 
@@ -280,7 +259,15 @@ void ReadImageSize(const std::filesystem::path& path, int* width, int* height) {
     return;
   }
   if (!std::filesystem::exists(path)) ThrowFileError(path, "file not found");
-  if (ext == ".png") CheckPngFile(path, true);
+  if (ext == ".png") {
+    const std::string bytes = ReadFileStart(path, kPngHeaderBytes);
+    const PngInfo png = PngHeaderInfo(reinterpret_cast<const unsigned char*>(bytes.data()),
+                                      bytes.size(), path.string());
+    CheckImageSize(path, "the image", png.width, png.height, png.channels);
+    *width = png.width;
+    *height = png.height;
+    return;
+  }
   auto input = OIIO::ImageInput::open(path.string());
   if (!input) ThrowFileError(path, "cannot read image: " + OneLine(OIIO::geterror()));
   CheckImageSize(path, "the image", input->spec().width, input->spec().height,

@@ -22,12 +22,13 @@ struct ImageFileInfo {
 };
 
 // Reads an image by extension (.png, .exr, .npy). 8/16-bit files give code / 255 (/ 65535) as
-// a float division, the same float for the same code in every file. Throws naming the file if
-// it is missing, corrupt or of another format.
+// a float division, the same float for the same code in every file. PNGs are decoded by libpng
+// directly (core/png_codec.h), EXRs by OpenImageIO. Throws naming the file if it is missing,
+// corrupt or of another format; never prints (libpng's messages go into the Error).
 Image ReadImage(const std::filesystem::path& path, ImageFileInfo* info = nullptr);
 
-// Width and height of an image file (.png, .exr: header only; .npy: the whole array). Throws as
-// ReadImage.
+// Width and height of an image file (.png: its first 33 bytes, signature and IHDR; .exr: its
+// header; .npy: the whole array). Throws as ReadImage.
 void ReadImageSize(const std::filesystem::path& path, int* width, int* height);
 
 // Returns the channels of image named in names, in that order. Throws naming path and the first
@@ -61,12 +62,5 @@ std::string LowerExtension(const std::filesystem::path& path);
 
 // CRC-32 of bytes (ISO 3309 / ITU-T V.42, the checksum of PNG chunks and zlib).
 uint32_t Crc32(const unsigned char* bytes, size_t size);
-
-// What is structurally wrong with the PNG in bytes (a bad signature, a chunk that runs past the
-// end, a chunk whose CRC does not match, no IEND), or "" if every chunk is whole. Checked before
-// a PNG is decoded: libpng prints its own "libpng error:" line on stderr for such files, and this
-// check catches them first, with one message. header_only: only the chunks before the first IDAT
-// (what a header read decodes).
-std::string PngStructureProblem(const unsigned char* bytes, size_t size, bool header_only = false);
 
 }  // namespace codedvo

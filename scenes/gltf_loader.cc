@@ -13,6 +13,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -23,9 +24,9 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "core/image_io.h"
 #include "core/json_fields.h"
 #include "core/limits.h"
+#include "core/png_codec.h"
 #include "core/srgb.h"
 
 namespace codedvo::scenes {
@@ -38,21 +39,37 @@ const std::set<std::string> kSupportedExtensions = {
     "KHR_mesh_quantization",     "EXT_meshopt_compression", "KHR_meshopt_compression",
     "KHR_materials_transmission"};
 
-// Decodes an embedded or external image with OpenImageIO into float RGBA (tinygltf calls this
-// for every image; bits = 32 marks our float layout).
-bool DecodeImage(tinygltf::Image* image, const int image_index, std::string* err, std::string*, int,
-                 int, const unsigned char* bytes, int size, void*) {
-  const bool jpeg = size >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
-  const std::string name = jpeg ? "image.jpg" : "image.png";
-  const std::string label = "image[" + std::to_string(image_index) + "] '" +
-                            (image->uri.empty() ? image->name : image->uri) + "'";
-  const std::string problem = jpeg ? "" : PngStructureProblem(bytes, static_cast<size_t>(size));
-  if (!problem.empty()) {
-    if (err) *err += label + " could not be decoded (" + problem + ")\n";
-    return false;
+// Stores width x height pixels of channels interleaved values (Y, YA, RGB or RGBA) in image as
+// float RGBA: grey is copied to R, G and B, a missing alpha is 1 (bits = 32 marks this layout).
+void StoreRgba(const float* values, int width, int height, int channels, tinygltf::Image* image) {
+  const size_t pixels = static_cast<size_t>(width) * height;
+  std::vector<float> rgba(pixels * 4, 1.0f);
+  for (size_t p = 0; p < pixels; ++p) {
+    const float* src = &values[p * channels];
+    float* dst = &rgba[p * 4];
+    if (channels >= 3) {
+      for (int c = 0; c < 3; ++c)
+        dst[c] = src[c];
+      if (channels >= 4) dst[3] = src[3];
+    } else {
+      dst[0] = dst[1] = dst[2] = src[0];
+      if (channels == 2) dst[3] = src[1];
+    }
   }
+  image->width = width;
+  image->height = height;
+  image->component = 4;
+  image->bits = 32;
+  image->pixel_type = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  image->image.resize(rgba.size() * sizeof(float));
+  std::memcpy(image->image.data(), rgba.data(), image->image.size());
+}
+
+// Decodes a JPEG with OpenImageIO into float RGBA. False with the reason appended to *err.
+bool DecodeJpeg(const std::string& label, const unsigned char* bytes, int size,
+                tinygltf::Image* image, std::string* err) {
   OIIO::Filesystem::IOMemReader reader(bytes, static_cast<size_t>(size));
-  auto input = OIIO::ImageInput::open(name, nullptr, &reader);
+  auto input = OIIO::ImageInput::open("image.jpg", nullptr, &reader);
   if (!input) {
     if (err) *err += label + " could not be decoded (" + OneLine(OIIO::geterror()) + ")\n";
     return false;
@@ -64,33 +81,34 @@ bool DecodeImage(tinygltf::Image* image, const int image_index, std::string* err
     if (err) *err += std::string(e.what()) + "\n";
     return false;
   }
-  const int channels = spec.nchannels;
-  std::vector<float> raw(static_cast<size_t>(spec.width) * spec.height * channels);
-  if (!input->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, raw.data())) {
+  std::vector<float> raw(static_cast<size_t>(spec.width) * spec.height * spec.nchannels);
+  if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, raw.data())) {
     if (err) *err += label + " could not be decoded (" + OneLine(input->geterror()) + ")\n";
     return false;
   }
-  std::vector<float> rgba(static_cast<size_t>(spec.width) * spec.height * 4, 1.0f);
-  for (size_t p = 0; p < static_cast<size_t>(spec.width) * spec.height; ++p) {
-    const float* src = &raw[p * channels];
-    float* dst = &rgba[p * 4];
-    if (channels >= 3) {
-      for (int c = 0; c < 3; ++c)
-        dst[c] = src[c];
-      if (channels >= 4) dst[3] = src[3];
-    } else {
-      dst[0] = dst[1] = dst[2] = src[0];
-      if (channels == 2) dst[3] = src[1];
-    }
-  }
-  image->width = spec.width;
-  image->height = spec.height;
-  image->component = 4;
-  image->bits = 32;
-  image->pixel_type = TINYGLTF_COMPONENT_TYPE_FLOAT;
-  image->image.resize(rgba.size() * sizeof(float));
-  std::memcpy(image->image.data(), rgba.data(), image->image.size());
+  StoreRgba(raw.data(), spec.width, spec.height, spec.nchannels, image);
   return true;
+}
+
+// Decodes an embedded or external image into float RGBA (tinygltf calls this for every image):
+// JPEGs with OpenImageIO, everything else as a PNG with DecodePng, so that a damaged PNG gives
+// one message and libpng prints nothing. Alpha is kept as stored, never premultiplied: PNG
+// colour is unassociated with alpha, and TextureIndex sRGB-decodes the stored colour.
+bool DecodeImage(tinygltf::Image* image, const int image_index, std::string* err, std::string*, int,
+                 int, const unsigned char* bytes, int size, void*) {
+  const std::string label = "image[" + std::to_string(image_index) + "] '" +
+                            (image->uri.empty() ? image->name : image->uri) + "'";
+  if (size >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8)
+    return DecodeJpeg(label, bytes, size, image, err);
+  try {
+    const Image png =
+        DecodePng(bytes, static_cast<size_t>(std::max(size, 0)), label, nullptr, "the texture");
+    StoreRgba(png.pixels.data(), png.width, png.height, png.channels, image);
+    return true;
+  } catch (const Error& e) {
+    if (err) *err += std::string(e.what()) + "\n";
+    return false;
+  }
 }
 
 // EXT_meshopt_compression fallback buffers may have no uri, which tinygltf rejects; give them

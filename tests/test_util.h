@@ -1,10 +1,12 @@
-// Helpers shared by the test suites: running the codedvo binary, and catching a codedvo::Error's
-// message.
+// Helpers shared by the test suites: running the codedvo binary, catching a codedvo::Error's
+// message, and capturing what a call writes to stderr.
 #pragma once
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
+#include <functional>
 #include <string>
 
 #include "core/error.h"
@@ -42,6 +44,29 @@ std::string ErrorOf(Body body) {
     return e.what();
   }
   return "";
+}
+
+// What file descriptor 2 received while body ran (body must not throw). A library's default
+// handler (libpng's) writes with fprintf(stderr), so the descriptor itself is redirected, into a
+// temporary file, not std::cerr.
+inline std::string StderrDuring(const std::function<void()>& body) {
+  std::fflush(stderr);
+  std::FILE* capture = std::tmpfile();
+  if (!capture) return "(cannot capture stderr: no temporary file)";
+  const int saved = dup(2);
+  dup2(fileno(capture), 2);
+  body();
+  std::fflush(stderr);
+  dup2(saved, 2);
+  close(saved);
+  std::rewind(capture);
+  std::string text;
+  char buffer[512];
+  size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof(buffer), capture)) > 0)
+    text.append(buffer, n);
+  std::fclose(capture);
+  return text;
 }
 
 }  // namespace codedvo::testing

@@ -19,6 +19,7 @@
 #include "core/atomic_file.h"
 #include "core/image_io.h"
 #include "core/npy.h"
+#include "tests/core/png_fixtures.h"
 #include "tests/core/test_dir.h"
 
 namespace codedvo {
@@ -163,6 +164,10 @@ std::vector<BadInput> FileRows() {
          WriteBytes(d / "cut2.png", png.substr(0, png.size() - 20));
        },
        1, "cut2.png: corrupt or truncated image: PNG chunk IDAT", "coded.png"},
+      {"PNG with a corrupt zlib stream (valid CRCs; libpng would print its own line)",
+       Code("badz.png", "depth.npy"),
+       [](const fs::path& d) { WriteBytes(d / "badz.png", testing::CorruptZlibPng(32, 24)); }, 1,
+       "badz.png: corrupt or truncated image: IDAT: invalid distance code", "coded.png"},
       {"PNG header claiming 100000x100000", Code("huge.png", "depth.npy"),
        [](const fs::path& d) { WriteLyingPng(d / "huge.png", 100000, 100000); }, 1,
        "huge.png: the image is 100000x100000 pixels, above the limit of 65536 pixels per side",

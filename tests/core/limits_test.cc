@@ -1,5 +1,5 @@
 // Size limits checked before allocating (core/limits.h), one-line messages (OneLine), the .npy
-// shape checks and the PNG structure check that keeps libpng from printing its own lines.
+// shape checks and the PNG damage that libpng reports through our handlers, as one line.
 #include "core/limits.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/npy.h"
+#include "core/png_codec.h"
 #include "tests/core/test_dir.h"
 #include "tests/test_util.h"
 
@@ -93,7 +94,9 @@ TEST(Npy, ShapesAreCheckedBeforeAllocating) {
             (dir / "empty.npy").string() + ": the array is 0x0 pixels, empty");
 }
 
-TEST(PngStructure, TruncatedAndCorruptChunksAreFoundBeforeDecoding) {
+// The damage the former chunk-by-chunk check caught before decoding, now found while decoding
+// (core/png_codec.h), each as one message.
+TEST(PngStructure, TruncatedAndCorruptChunksAreErrors) {
   testing::TempDir dir;
   WriteImage(dir / "a.png", Image(8, 8, 3, 0.5f));
   std::string bytes;
@@ -102,15 +105,16 @@ TEST(PngStructure, TruncatedAndCorruptChunksAreFoundBeforeDecoding) {
     bytes.assign(std::istreambuf_iterator<char>(in), {});
   }
   const auto problem = [](const std::string& b) {
-    return PngStructureProblem(reinterpret_cast<const unsigned char*>(b.data()), b.size());
+    return ErrorOf(
+        [&] { DecodePng(reinterpret_cast<const unsigned char*>(b.data()), b.size(), "a.png"); });
   };
   EXPECT_EQ(problem(bytes), "");
-  EXPECT_EQ(problem("GIF89a"), "not a PNG file (bad signature)");
+  EXPECT_EQ(problem("GIF89a"), "a.png: corrupt or truncated image: not a PNG file (bad signature)");
   EXPECT_NE(problem(bytes.substr(0, 60)).find("(truncated file)"), std::string::npos)
       << problem(bytes.substr(0, 60));
   std::string flipped = bytes;
   flipped[40] ^= 0x10;  // Inside the chunk after IHDR.
-  EXPECT_NE(problem(flipped).find("fails its CRC check"), std::string::npos) << problem(flipped);
+  EXPECT_NE(problem(flipped).find(": CRC error"), std::string::npos) << problem(flipped);
   EXPECT_NE(problem(bytes.substr(0, bytes.size() - 12)).find("without an IEND"), std::string::npos);
   // The check of the standard test vector: CRC-32("123456789") = 0xCBF43926.
   EXPECT_EQ(Crc32(reinterpret_cast<const unsigned char*>("123456789"), 9), 0xCBF43926u);

@@ -11,9 +11,11 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/srgb.h"
 #include "scenes/builtin_scenes.h"
 #include "scenes/gltf_loader.h"
 #include "scenes/gltf_writer.h"
+#include "tests/core/png_fixtures.h"
 #include "tests/core/test_dir.h"
 #include "tests/test_util.h"
 
@@ -175,6 +177,43 @@ TEST(GltfLoader, MissingTextureIsAnError) {
   const std::string e = ErrorOf([&] { LoadGltfScene(dir / "tiny.gltf"); });
   EXPECT_NE(e.find("tiny.gltf"), std::string::npos) << e;
   EXPECT_NE(e.find("tiny.png"), std::string::npos) << e;
+}
+
+// A texture PNG with valid CRCs but a corrupt zlib stream: one message naming the glTF and the
+// image, and nothing from libpng on stderr.
+TEST(GltfLoader, CorruptTexturePngIsOneMessageAndPrintsNothing) {
+  testing::TempDir dir;
+  fs::copy_file(kFixture, dir / "tiny.gltf");
+  WriteBytes(dir / "tiny.png", testing::CorruptZlibPng(2, 2));
+  std::string e;
+  const std::string printed =
+      testing::StderrDuring([&] { e = ErrorOf([&] { LoadGltfScene(dir / "tiny.gltf"); }); });
+  EXPECT_EQ(printed, "");
+  EXPECT_EQ(e, (dir / "tiny.gltf").string() +
+                   ": glTF: image[0] 'tiny.png': corrupt or truncated image: IDAT: invalid "
+                   "distance code");
+}
+
+// Texture alpha is kept as stored and colour is not premultiplied by it (PNG alpha is
+// unassociated); the colour is sRGB-decoded.
+TEST(GltfLoader, TextureAlphaIsNotPremultiplied) {
+  testing::TempDir dir;
+  fs::copy_file(kFixture, dir / "tiny.gltf");
+  const std::string texel("\xc8\x64\x32\x80", 4);  // R, G, B, A = 200, 100, 50, 128.
+  WriteBytes(
+      dir / "tiny.png",
+      testing::PngFile(testing::IhdrData(2, 2, 8, 6),
+                       testing::StoredZlib(testing::Scanlines(texel + texel + texel + texel, 8))));
+  const Scene s = LoadGltfScene(dir / "tiny.gltf");
+  const Texture& tex =
+      s.textures.at(s.materials[s.triangles[0].material].base_color_texture.texture);
+  ASSERT_EQ(tex.texels.size(), 16u);
+  for (int p = 0; p < 4; ++p) {
+    EXPECT_FLOAT_EQ(tex.texels[4 * p + 0], SrgbToLinear(200 / 255.0f));
+    EXPECT_FLOAT_EQ(tex.texels[4 * p + 1], SrgbToLinear(100 / 255.0f));
+    EXPECT_FLOAT_EQ(tex.texels[4 * p + 2], SrgbToLinear(50 / 255.0f));
+    EXPECT_FLOAT_EQ(tex.texels[4 * p + 3], 128 / 255.0f);
+  }
 }
 
 TEST(GltfLoader, UnsupportedRequiredExtensionIsAnErrorOptionalAWarning) {
