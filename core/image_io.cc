@@ -13,6 +13,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/exr_header.h"
+#include "core/exr_scanline.h"
 #include "core/limits.h"
 #include "core/npy.h"
 #include "core/png_codec.h"
@@ -120,13 +121,15 @@ Image ReadNpyImage(const std::filesystem::path& path, ImageFileInfo* info) {
 Image ReadExrImage(const std::filesystem::path& path, ImageFileInfo* info) {
   if (!std::filesystem::exists(path)) ThrowFileError(path, "file not found");
   CheckExrHeader(path);
+  Image image;
+  if (ReadScanlineExr(path, &image, info)) return image;
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // Keep stored values; never premultiply.
   auto input = OIIO::ImageInput::open(path.string(), &config);
   if (!input) ThrowFileError(path, "cannot read image: " + OneLine(OIIO::geterror()));
   const OIIO::ImageSpec& spec = input->spec();
   CheckImageSize(path, "the image", spec.width, spec.height, spec.nchannels);
-  Image image(spec.width, spec.height, spec.nchannels);
+  image = Image(spec.width, spec.height, spec.nchannels);
   if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data()))
     ThrowFileError(path, "corrupt or truncated image: " + OneLine(input->geterror()));
   if (info) {
