@@ -97,11 +97,21 @@ std::string ReadName(HeaderBytes* bytes, uint64_t* offset, const fs::path& path)
   }
 }
 
-// Counts the channels of a chlist value: per channel a name, then 16 bytes; an empty name ends.
+// Counts the channels of a chlist value: per channel a name, then int32 pixel type, 4 bytes of
+// flags, int32 x and y sampling; an empty name ends. A pixel type other than uint (0), half (1)
+// or float (2) makes OpenImageIO 2.4 abort, so it is refused here.
 int64_t CountChannels(HeaderBytes* bytes, uint64_t offset, uint64_t end, const fs::path& path) {
   int64_t count = 0;
   while (offset < end) {
-    if (ReadName(bytes, &offset, path).empty()) return count;
+    const std::string name = ReadName(bytes, &offset, path);
+    if (name.empty()) return count;
+    const unsigned char* fields = bytes->At(offset, 16);
+    const int32_t type = LittleInt32(fields);
+    if (type < 0 || type > 2)
+      ThrowFileError(path, "EXR channel '" + name + "' has pixel type " + std::to_string(type) +
+                               " (not uint, half or float)");
+    if (LittleInt32(fields + 8) < 1 || LittleInt32(fields + 12) < 1)
+      ThrowFileError(path, "EXR channel '" + name + "' has a sampling rate below 1");
     offset += 16;
     ++count;
   }

@@ -16,6 +16,7 @@
 #include "core/exr_scanline.h"
 #include "core/limits.h"
 #include "core/npy.h"
+#include "core/oiio_exr_input.h"
 #include "core/png_codec.h"
 #include "core/srgb.h"
 
@@ -125,8 +126,7 @@ Image ReadExrImage(const std::filesystem::path& path, ImageFileInfo* info) {
   if (ReadScanlineExr(path, &image, info)) return image;
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // Keep stored values; never premultiply.
-  auto input = OIIO::ImageInput::open(path.string(), &config);
-  if (!input) ThrowFileError(path, "cannot read image: " + OneLine(OIIO::geterror()));
+  const auto input = OpenExrInput(path, &config);
   const OIIO::ImageSpec& spec = input->spec();
   CheckImageSize(path, "the image", spec.width, spec.height, spec.nchannels);
   image = Image(spec.width, spec.height, spec.nchannels);
@@ -274,8 +274,7 @@ void ReadImageSize(const std::filesystem::path& path, int* width, int* height) {
     *height = png.height;
     return;
   }
-  auto input = OIIO::ImageInput::open(path.string());
-  if (!input) ThrowFileError(path, "cannot read image: " + OneLine(OIIO::geterror()));
+  const auto input = OpenExrInput(path);
   CheckImageSize(path, "the image", input->spec().width, input->spec().height,
                  input->spec().nchannels);
   *width = input->spec().width;

@@ -14,6 +14,7 @@
 #include "core/image_io.h"
 #include "core/json_fields.h"
 #include "core/limits.h"
+#include "core/oiio_exr_input.h"
 
 namespace codedvo::optics {
 namespace {
@@ -105,10 +106,29 @@ void ReadBankMetadata(const OIIO::ImageSpec& spec, const std::filesystem::path& 
   }
 }
 
+// Appends part's R, G, B rows to *values, a band of rows at a time: memory grows with the rows
+// the file really holds, so a truncated or lying file fails before a kernel_size^2 buffer is
+// allocated for it.
+void ReadPartRows(OIIO::ImageInput* input, int part, const std::filesystem::path& path,
+                  std::vector<float>* values) {
+  constexpr int kBandRows = 32;
+  const OIIO::ImageSpec& spec = input->spec();
+  const size_t row_values = static_cast<size_t>(spec.width) * 3;
+  for (int y = 0; y < spec.height; y += kBandRows) {
+    const int rows = std::min(kBandRows, spec.height - y);
+    const size_t at = values->size();
+    values->resize(at + rows * row_values);
+    if (!input->read_scanlines(part, 0, spec.y + y, spec.y + y + rows, 0, 0, 3,
+                               OIIO::TypeDesc::FLOAT, values->data() + at)) {
+      ThrowFileError(
+          path, "corrupt EXR part " + std::to_string(part) + ": " + OneLine(input->geterror()));
+    }
+  }
+}
+
 PsfBank ReadExrBank(const std::filesystem::path& path) {
   CheckExrHeader(path);
-  auto input = OIIO::ImageInput::open(path.string());
-  if (!input) ThrowFileError(path, "cannot read EXR: " + OneLine(OIIO::geterror()));
+  const auto input = OpenExrInput(path);
   PsfBank bank;
   for (int part = 0; input->seek_subimage(part, 0); ++part) {
     const OIIO::ImageSpec& spec = input->spec();
@@ -136,13 +156,7 @@ PsfBank ReadExrBank(const std::filesystem::path& path) {
                                " channels; a PSF bank needs exactly R, G, B");
     }
     bank.depths_m.push_back(DepthOfPart(spec, path, part));
-    const size_t count = static_cast<size_t>(spec.width) * spec.height * 3;
-    std::vector<float> layer(count);
-    if (!input->read_image(part, 0, 0, 3, OIIO::TypeDesc::FLOAT, layer.data())) {
-      ThrowFileError(
-          path, "corrupt EXR part " + std::to_string(part) + ": " + OneLine(input->geterror()));
-    }
-    bank.values.insert(bank.values.end(), layer.begin(), layer.end());
+    ReadPartRows(input.get(), part, path, &bank.values);
   }
   input->close();
   if (bank.depths_m.empty()) ThrowFileError(path, "EXR has no parts");

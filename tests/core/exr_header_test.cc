@@ -78,6 +78,18 @@ TEST(ExrHeader, RefusesADataWindowAboveTheLimits) {
                 "per side");
 }
 
+TEST(ExrHeader, RefusesUnknownChannelTypes) {
+  // make fuzz found this: OpenImageIO 2.4 aborts on a channel of pixel type 3.
+  testing::TempDir dir;
+  std::string bytes = SmallExr(dir.path());
+  const size_t list = ValueOffset(bytes, "channels", "chlist");
+  PutLittle32(3, &bytes, bytes.find(std::string("G\0", 2), list) + 2);
+  WriteBytes(dir / "type.exr", bytes);
+  EXPECT_EQ(
+      ErrorOf([&] { ReadImage(dir / "type.exr"); }),
+      (dir / "type.exr").string() + ": EXR channel 'G' has pixel type 3 (not uint, half or float)");
+}
+
 TEST(ExrHeader, RefusesOffsetTablesLargerThanTheFile) {
   testing::TempDir dir;
   std::string bytes = SmallExr(dir.path());
