@@ -13,7 +13,8 @@ CMAKE_FLAGS ?=
 SANITIZE_DIR ?= build-sanitize
 # The suite takes full malloc stacks (fast_unwind_on_malloc=0, about 10 % slower): the fast
 # unwinder stops in uninstrumented libstdc++, before the OpenImageIO frame the suppression names.
-# The fuzz targets keep fast stacks (5x more executions) except gltf (tests/fuzz/run).
+# The fuzz targets keep fast stacks (5x more executions): none of them reaches that leak, since
+# PNGs (glTF textures too) are decoded by libpng directly (core/png_codec.h).
 SANITIZE_ASAN := detect_leaks=1:strict_string_checks=1:check_initialization_order=1
 SANITIZE_ENV = ASAN_OPTIONS=$(SANITIZE_ASAN)$(1) \
   LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0 \
