@@ -6,7 +6,6 @@
 #include <cstring>
 #include <fstream>
 #include <numeric>
-#include <regex>
 #include <sstream>
 
 #include "core/atomic_file.h"
@@ -22,13 +21,56 @@ size_t Product(const std::vector<size_t>& shape) {
   return std::accumulate(shape.begin(), shape.end(), size_t{1}, std::multiplies<size_t>());
 }
 
-std::vector<size_t> ParseShape(const std::string& header, const std::filesystem::path& path) {
-  std::smatch match;
-  if (!std::regex_search(header, match, std::regex(R"('shape'\s*:\s*\(([^)]*)\))"))) {
-    ThrowFileError(path, "npy header has no shape");
+// Where the value of 'key' starts in the header's Python dict literal (after "'key'", optional
+// whitespace, ':' and optional whitespace), searching from the occurrence of the key at or after
+// from; npos if there is none.
+size_t ValueStart(const std::string& header, const std::string& key, size_t* from) {
+  const std::string quoted = "'" + key + "'";
+  for (size_t at = header.find(quoted, *from); at != std::string::npos;
+       at = header.find(quoted, at + 1)) {
+    *from = at + 1;
+    size_t i = at + quoted.size();
+    while (i < header.size() && std::isspace(static_cast<unsigned char>(header[i])))
+      ++i;
+    if (i >= header.size() || header[i] != ':') continue;
+    ++i;
+    while (i < header.size() && std::isspace(static_cast<unsigned char>(header[i])))
+      ++i;
+    return i;
   }
+  return std::string::npos;
+}
+
+// The text between open and close (e.g. ' and ', or ( and )) that is the value of 'key', at the
+// first occurrence of the key with such a value; false if there is none.
+bool DictValue(const std::string& header, const std::string& key, char open, char close,
+               std::string* value) {
+  size_t from = 0;
+  for (size_t i = ValueStart(header, key, &from); i != std::string::npos;
+       i = ValueStart(header, key, &from)) {
+    if (i >= header.size() || header[i] != open) continue;
+    const size_t end = header.find(close, i + 1);
+    if (end == std::string::npos) continue;
+    *value = header.substr(i + 1, end - i - 1);
+    return true;
+  }
+  return false;
+}
+
+// True if some occurrence of 'key' has the value True.
+bool DictTrue(const std::string& header, const std::string& key) {
+  size_t from = 0;
+  for (size_t i = ValueStart(header, key, &from); i != std::string::npos;
+       i = ValueStart(header, key, &from)) {
+    if (header.compare(i, 4, "True") == 0) return true;
+  }
+  return false;
+}
+
+std::vector<size_t> ParseShape(const std::string& header, const std::filesystem::path& path) {
+  std::string dims;
+  if (!DictValue(header, "shape", '(', ')', &dims)) ThrowFileError(path, "npy header has no shape");
   std::vector<size_t> shape;
-  std::string dims = match[1];
   std::stringstream stream(dims);
   std::string item;
   while (std::getline(stream, item, ',')) {
@@ -87,14 +129,11 @@ NpyArray ReadNpy(const std::filesystem::path& path) {
   const std::string header = bytes.substr(offset, header_len);
   offset += header_len;
 
-  std::smatch match;
-  if (!std::regex_search(header, match, std::regex(R"('descr'\s*:\s*'([^']*)')"))) {
+  std::string descr;
+  if (!DictValue(header, "descr", '\'', '\'', &descr))
     ThrowFileError(path, "npy header has no dtype");
-  }
-  const std::string descr = match[1];
-  if (std::regex_search(header, std::regex(R"('fortran_order'\s*:\s*True)"))) {
+  if (DictTrue(header, "fortran_order"))
     ThrowFileError(path, "Fortran-order arrays are not supported (save with C order)");
-  }
   NpyArray array;
   array.shape = ParseShape(header, path);
   const size_t count = CheckedCount(array.shape, path);

@@ -97,5 +97,40 @@ TEST(Npy, RejectsOtherDtypes) {
   }
 }
 
+// Writes a version 1.0 .npy with the given header dict and data bytes.
+void WriteWithHeader(const std::filesystem::path& path, std::string header,
+                     const std::string& data) {
+  header.append(128 - 10 - header.size() - 1, ' ');
+  header.push_back('\n');
+  std::string bytes = std::string("\x93NUMPY\x01\x00", 8);
+  bytes.push_back(static_cast<char>(header.size()));
+  bytes.push_back(0);
+  std::ofstream(path, std::ios::binary) << bytes << header << data;
+}
+
+TEST(Npy, ReadsTheHeaderDictAsPythonWritesIt) {
+  testing::TempDir dir;
+  const std::string two_floats("\0\0\x80\x3f\0\0\0\x40", 8);  // 1.0f, 2.0f
+  // Whitespace around the colons, keys in another order, a key that only looks like one.
+  WriteWithHeader(dir / "spaced.npy",
+                  "{'shape' :\t(2,) , 'x_descr': 'nope', 'fortran_order' : False, 'descr' : '<f4'}",
+                  two_floats);
+  const NpyArray array = ReadNpy(dir / "spaced.npy");
+  EXPECT_EQ(array.shape, (std::vector<size_t>{2}));
+  EXPECT_EQ(array.values, (std::vector<float>{1.0f, 2.0f}));
+  WriteWithHeader(dir / "fortran.npy", "{'descr': '<f4', 'fortran_order': True, 'shape': (2,), }",
+                  two_floats);
+  EXPECT_EQ(testing::ErrorOf([&] { ReadNpy(dir / "fortran.npy"); }),
+            (dir / "fortran.npy").string() +
+                ": Fortran-order arrays are not supported (save with C order)");
+  WriteWithHeader(dir / "noshape.npy", "{'descr': '<f4', 'fortran_order': False, 'shape': 2}",
+                  two_floats);
+  EXPECT_EQ(testing::ErrorOf([&] { ReadNpy(dir / "noshape.npy"); }),
+            (dir / "noshape.npy").string() + ": npy header has no shape");
+  WriteWithHeader(dir / "nodtype.npy", "{'fortran_order': False, 'shape': (2,)}", two_floats);
+  EXPECT_EQ(testing::ErrorOf([&] { ReadNpy(dir / "nodtype.npy"); }),
+            (dir / "nodtype.npy").string() + ": npy header has no dtype");
+}
+
 }  // namespace
 }  // namespace codedvo
