@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -104,7 +105,13 @@ int64_t CountChannels(HeaderBytes* bytes, uint64_t offset, uint64_t end, const f
   int64_t count = 0;
   while (offset < end) {
     const std::string name = ReadName(bytes, &offset, path);
-    if (name.empty()) return count;
+    if (name.empty()) {
+      // OpenEXR reads the list up to its empty name, not to the attribute's size: they must agree,
+      // or OpenEXR reads the rest of the header from another place than we do.
+      if (offset != end)
+        ThrowFileError(path, "EXR channel list ends before its attribute does (corrupt file)");
+      return count;
+    }
     const unsigned char* fields = bytes->At(offset, 16);
     const int32_t type = LittleInt32(fields);
     if (type < 0 || type > 2)
@@ -116,6 +123,38 @@ int64_t CountChannels(HeaderBytes* bytes, uint64_t offset, uint64_t end, const f
     ++count;
   }
   ThrowFileError(path, "EXR channel list runs past its attribute (corrupt file)");
+}
+
+// The value size of the OpenEXR attribute types whose readers read a fixed number of bytes
+// whatever size the file gives (OpenEXR "File Layout", attribute types); 0 for the others.
+uint64_t FixedValueSize(const std::string& type) {
+  static const std::pair<const char*, uint64_t> kSizes[] = {{"box2i", 16},
+                                                            {"box2f", 16},
+                                                            {"chromaticities", 32},
+                                                            {"compression", 1},
+                                                            {"deepImageState", 1},
+                                                            {"double", 8},
+                                                            {"envmap", 1},
+                                                            {"float", 4},
+                                                            {"int", 4},
+                                                            {"keycode", 28},
+                                                            {"lineOrder", 1},
+                                                            {"m33f", 36},
+                                                            {"m33d", 72},
+                                                            {"m44f", 64},
+                                                            {"m44d", 128},
+                                                            {"rational", 8},
+                                                            {"tiledesc", 9},
+                                                            {"timecode", 8},
+                                                            {"v2i", 8},
+                                                            {"v2f", 8},
+                                                            {"v2d", 16},
+                                                            {"v3i", 12},
+                                                            {"v3f", 12},
+                                                            {"v3d", 24}};
+  for (const auto& [name, size] : kSizes)
+    if (type == name) return size;
+  return 0;
 }
 
 void ReadAttributeValue(const std::string& name, const std::string& type, uint64_t offset,
@@ -138,6 +177,15 @@ void ReadAttributeValue(const std::string& name, const std::string& type, uint64
   }
 }
 
+// A preview image is uint32 width and height, then width x height RGBA bytes, which OpenEXR
+// allocates and reads whatever the attribute's size says.
+void CheckPreview(HeaderBytes* bytes, uint64_t offset, uint64_t size, const std::string& name,
+                  const fs::path& path) {
+  const unsigned char* v = bytes->At(offset, std::min<uint64_t>(size, 8));
+  if (size < 8 || (size - 8) % 4 != 0 || uint64_t{Little32(v)} * Little32(v + 4) != (size - 8) / 4)
+    ThrowFileError(path, "EXR preview attribute '" + name + "' does not hold its pixels");
+}
+
 // Reads one header's attributes from *offset up to and past its empty name.
 PartHeader ReadPartHeader(HeaderBytes* bytes, uint64_t* offset, const fs::path& path) {
   PartHeader part;
@@ -151,6 +199,12 @@ PartHeader ReadPartHeader(HeaderBytes* bytes, uint64_t* offset, const fs::path& 
       ThrowFileError(path, "EXR attribute '" + name + "' claims " + std::to_string(size) +
                                " bytes, the file has " + std::to_string(bytes->size() - *offset) +
                                " left (truncated or corrupt file)");
+    const uint64_t fixed = FixedValueSize(type);
+    if (fixed != 0 && static_cast<uint64_t>(size) != fixed)
+      ThrowFileError(path, "EXR attribute '" + name + "' of type " + type + " has " +
+                               std::to_string(size) + " bytes, not " + std::to_string(fixed) +
+                               " (corrupt file)");
+    if (type == "preview") CheckPreview(bytes, *offset, static_cast<uint64_t>(size), name, path);
     ReadAttributeValue(name, type, *offset, static_cast<uint64_t>(size), bytes, &part, path);
     *offset += static_cast<uint64_t>(size);
   }

@@ -90,6 +90,26 @@ TEST(ExrHeader, RefusesUnknownChannelTypes) {
       (dir / "type.exr").string() + ": EXR channel 'G' has pixel type 3 (not uint, half or float)");
 }
 
+TEST(ExrHeader, RefusesFixedSizeAttributesOfAnotherSize) {
+  // make fuzz found this: OpenEXR reads a box2i as 16 bytes whatever its size says, then reads
+  // the rest of the header from there (a string attribute of 2 GiB, in that case).
+  testing::TempDir dir;
+  std::string bytes = SmallExr(dir.path());
+  PutLittle32(20, &bytes, ValueOffset(bytes, "dataWindow", "box2i") - 4);
+  WriteBytes(dir / "box.exr", bytes);
+  EXPECT_EQ(ErrorOf([&] { ReadImage(dir / "box.exr"); }),
+            (dir / "box.exr").string() +
+                ": EXR attribute 'dataWindow' of type box2i has 20 bytes, not 16 (corrupt file)");
+  bytes = SmallExr(dir.path());
+  const size_t list = ValueOffset(bytes, "channels", "chlist");
+  PutLittle32(static_cast<uint32_t>(bytes.find(std::string("compression\0", 12), list) - list + 1),
+              &bytes, list - 4);
+  WriteBytes(dir / "list.exr", bytes);
+  EXPECT_EQ(ErrorOf([&] { ReadImage(dir / "list.exr"); }),
+            (dir / "list.exr").string() +
+                ": EXR channel list ends before its attribute does (corrupt file)");
+}
+
 TEST(ExrHeader, RefusesOffsetTablesLargerThanTheFile) {
   testing::TempDir dir;
   std::string bytes = SmallExr(dir.path());
