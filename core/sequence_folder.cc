@@ -45,6 +45,10 @@ nlohmann::json DerivedJson(const SequenceCamera& camera) {
   const CameraIntrinsics& k = camera.intrinsics;
   nlohmann::json padded = {kLinearFolder};
   if (!camera.layer_depths_m.empty()) padded.push_back(kLayersFolder);
+  if (camera.aovs) {
+    padded.push_back(kAlbedoFolder);
+    padded.push_back(kNormalFolder);
+  }
   return {{"rendered_size", {k.width + 2 * k.guard_px, k.height + 2 * k.guard_px}},
           {"padded_folders", padded},
           {"cropped_folders", {kRgbFolder, kDepthFolder}},
@@ -109,6 +113,12 @@ fs::path SequenceFolder::DepthPng(const std::string& stem) const {
 }
 fs::path SequenceFolder::Layers(const std::string& stem) const {
   return root / kLayersFolder / (stem + ".exr");
+}
+fs::path SequenceFolder::Albedo(const std::string& stem) const {
+  return root / kAlbedoFolder / (stem + ".exr");
+}
+fs::path SequenceFolder::Normal(const std::string& stem) const {
+  return root / kNormalFolder / (stem + ".exr");
 }
 fs::path SequenceFolder::CameraJson() const {
   return root / kCameraJson;
@@ -178,6 +188,7 @@ nlohmann::json SequenceCamera::ToJson() const {
                          {"exposure", exposure}, {"layer_depths_m", layer_depths_m},
                          {"frames", frames},     {"fps", fps},
                          {"source", source}};
+  if (aovs) json["aovs"] = true;  // Written only when set: folders without them stay as they were.
   json.update(DerivedJson(*this));
   return json;
 }
@@ -194,6 +205,7 @@ SequenceCamera SequenceCamera::FromJson(const nlohmann::json& json, const std::s
   fields.Get("layer_depths_m", &camera.layer_depths_m);
   fields.Get("frames", &camera.frames);
   fields.Get("fps", &camera.fps);
+  fields.Get("aovs", &camera.aovs);
   if (fields.Has("source")) camera.source = fields.Object("source");
   camera.Check(context);
   // The derived keys must agree with the fields (a hand-edited size or folder list is a

@@ -6,6 +6,7 @@
 //   linear/<stem>.exr              linear radiance R, G, B (610, 530, 470 nm), guard-padded
 //   depth/<stem>.exr, .png         planar z-depth: float metres (Z) / uint16 metres x 5000
 //   layers/<stem>.exr              per-pixel depth-layer samples (deep OpenEXR), guard-padded
+//   albedo/, normal/<stem>.exr     optional first-hit guide buffers (render --aovs), guard-padded
 //   Codedphasecam-<D><Model>/      coded images of a D-layer bank, Model = Linear | Layered
 //   pred_depth_<run>/<stem>.exr    predicted metric depth
 //   trajectories/<method>.txt      estimated trajectories (TUM)
@@ -28,6 +29,8 @@ inline constexpr char kRgbFolder[] = "rgb";
 inline constexpr char kLinearFolder[] = "linear";
 inline constexpr char kDepthFolder[] = "depth";
 inline constexpr char kLayersFolder[] = "layers";
+inline constexpr char kAlbedoFolder[] = "albedo";
+inline constexpr char kNormalFolder[] = "normal";
 inline constexpr char kTrajectoriesFolder[] = "trajectories";
 inline constexpr char kCameraJson[] = "camera.json";
 inline constexpr char kGroundTruthFile[] = "groundtruth.txt";
@@ -61,6 +64,8 @@ struct SequenceFolder {
   std::filesystem::path DepthExr(const std::string& stem) const;  // depth/<stem>.exr
   std::filesystem::path DepthPng(const std::string& stem) const;  // depth/<stem>.png
   std::filesystem::path Layers(const std::string& stem) const;    // layers/<stem>.exr
+  std::filesystem::path Albedo(const std::string& stem) const;    // albedo/<stem>.exr
+  std::filesystem::path Normal(const std::string& stem) const;    // normal/<stem>.exr
   std::filesystem::path CameraJson() const;                       // camera.json
   // Codedphasecam-<D><Model>/.
   std::filesystem::path CodedFolder(int layer_count, const std::string& model) const;
@@ -94,6 +99,7 @@ struct SequenceCamera {
   CameraIntrinsics intrinsics;         // Of rgb/ and depth/ (see CameraIntrinsics).
   double exposure = 1.0;               // rgb/ = sRGB(clamp(exposure x linear/)).
   std::vector<double> layer_depths_m;  // Bank depths of layers/, near to far; empty: none.
+  bool aovs = false;                   // albedo/ and normal/ hold the renderer's guide buffers.
   int frames = 0;                      // Frames in the sequence.
   double fps = 0.0;                    // Frame rate of the trajectory (0 for one frame).
   std::string version;                 // codedvo version that wrote the folder.

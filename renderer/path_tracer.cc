@@ -1,95 +1,18 @@
-// Path tracing integrator; see path_tracer.h for the equations and their sources.
+// Path tracer options and frame rendering; the integrator is in integrator.cc, the light table in
+// lights.cc.
 #include "renderer/path_tracer.h"
 
-#include <algorithm>
 #include <cmath>
-#include <limits>
-
-#if defined(__SSE__)
-#include <xmmintrin.h>
-#endif
 
 #include "core/depth_layers.h"
 #include "core/error.h"
 #include "core/limits.h"
 #include "core/parallel.h"
-#include "renderer/bsdf.h"
-#include "renderer/compact_texture.h"
+#include "renderer/integrator.h"
+#include "renderer/lights.h"
 #include "renderer/ray_caster.h"
-#include "renderer/sampler.h"
 
 namespace codedvo::renderer {
-
-using scenes::Cross;
-using scenes::Dot;
-using scenes::Length;
-using scenes::Normalize;
-using scenes::Vec2f;
-
-namespace {
-
-constexpr float kInf = std::numeric_limits<float>::infinity();
-
-// Dimension pairs of the sampler: 0 = pixel jitter, then kPairsPerBounce per bounce.
-constexpr uint32_t kPairsPerBounce = 4;
-
-Vec3f ToVec(const Eigen::Vector3d& v) {
-  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
-}
-
-// Orthonormal basis around unit n (Duff et al., JCGT 6(1) 2017).
-void Basis(Vec3f n, Vec3f* t, Vec3f* b) {
-  const float sign = std::copysign(1.0f, n.z);
-  const float a = -1.0f / (sign + n.z);
-  const float bb = n.x * n.y * a;
-  *t = {1.0f + sign * n.x * n.x * a, sign * bb, -sign * n.x};
-  *b = {bb, sign + n.y * n.y * a, -n.y};
-}
-
-// Sets flush-to-zero and denormals-are-zero for the current thread and restores the previous
-// mode on destruction. Embree asks every rendering thread to set both (its traversal slows down
-// badly on denormal inputs); paths whose throughput would be denormal contribute nothing anyway.
-class FlushDenormals {
- public:
-#if defined(__SSE__)
-  FlushDenormals() : saved_(_mm_getcsr()) {
-    _mm_setcsr(saved_ | kFlushToZero | kDenormalsAreZero);
-  }
-  ~FlushDenormals() {
-    _mm_setcsr(saved_);
-  }
-
- private:
-  static constexpr unsigned kFlushToZero = 0x8000, kDenormalsAreZero = 0x0040;
-  unsigned saved_;
-#endif
-};
-
-float PowerHeuristic(float a, float b) {
-  const float a2 = a * a, b2 = b * b;
-  return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
-}
-
-Vec3f TexRgb(const std::vector<CompactTexture>& textures, const scenes::TextureRef& ref, Vec2f uv) {
-  return textures[ref.texture].SampleRgb(ref.Transform(uv));
-}
-
-}  // namespace
-
-struct PathTracer::Lights {
-  std::vector<uint32_t> triangles;    // Emissive triangles.
-  std::vector<float> cdf;             // Over triangles, by area x mean emission.
-  std::vector<float> pmf;             // Per scene triangle: selection probability (0 if none).
-  std::vector<float> area;            // Per emissive triangle.
-  float punctual_probability = 0.0f;  // Probability of choosing a punctual light.
-  bool any = false;                   // Any punctual light or emissive triangle.
-  // Per scene triangle (not only emitters), precomputed once so that a hit costs no cross
-  // product, square root and division: unit front normal (v1 - v0) x (v2 - v0) / |.| and
-  // |(v1 - v0) x (v2 - v0)| (twice the area).
-  std::vector<Vec3f> front_normal;
-  std::vector<float> area2;
-  std::vector<CompactTexture> textures;  // Per scene texture.
-};
 
 void RenderOptions::Check() const {
   Ensure(spp >= 1 && spp <= (1 << 20), "render: spp must be in [1, 1048576]");
@@ -99,12 +22,14 @@ void RenderOptions::Check() const {
   for (float e : environment)
     Ensure(std::isfinite(e) && e >= 0.0f, "render: environment radiance must be >= 0");
   if (!layer_depths_m.empty()) CheckDepthSamples(layer_depths_m, "render: layer_depths_m");
+  denoiser.Check();
 }
 
 uint64_t EstimateFrameBytes(const PinholeCamera& camera, const RenderOptions& options) {
   const uint64_t pixels = static_cast<uint64_t>(camera.RenderWidth()) * camera.RenderHeight();
   // linear 12 + depth 4, rgb/ crop 12 + codes 3, depth/ crop 4, linear/ half copy 6 (+ slack).
-  uint64_t per_pixel = 48;
+  // Guide buffers 28; the denoiser's planes, iteration buffers and output about 100.
+  uint64_t per_pixel = 48 + 28 + (options.denoise ? 100 : 0);
   if (!options.layer_depths_m.empty()) {
     const uint64_t samples = std::min<uint64_t>(options.layer_depths_m.size(), 2);
     const uint64_t sample_bytes = 4 + 4 + 4 + 12;  // layer, Z, A, R G B.
@@ -133,6 +58,9 @@ OptionTable<RenderOptions> RenderOptions::Table() {
   t.Add("diffuse_only", &O::diffuse_only, "Render every material as Lambert (validation)");
   t.Add("layer_depths_m", &O::layer_depths_m,
         "PSF-bank depth samples of the deep layers, increasing metres (empty: no layers)");
+  t.Add("denoise", &O::denoise, "Denoise the radiance (A-Trous, variance-guided), layers too");
+  t.Include(
+      DenoiserOptions::Table(), [](O& o) -> DenoiserOptions& { return o.denoiser; }, "denoiser.");
   return t;
 }
 
@@ -148,452 +76,23 @@ PathTracer::PathTracer(const scenes::Scene& scene, const RenderOptions& options)
   scene_.Check();
   Ensure(!scene_.triangles.empty(), "scene '" + scene_.name + "' has no triangles");
   caster_ = std::make_unique<RayCaster>(scene_);
-  lights_ = std::make_unique<Lights>();
-  Lights& l = *lights_;
-  l.pmf.assign(scene_.triangles.size(), 0.0f);
-  for (const scenes::Texture& t : scene_.textures)
-    l.textures.emplace_back(t);
-  l.front_normal.resize(scene_.triangles.size());
-  l.area2.resize(scene_.triangles.size());
-  for (size_t i = 0; i < scene_.triangles.size(); ++i) {
-    const auto& v = scene_.triangles[i].v;
-    const Vec3f p0 = scene_.positions[v[0]];
-    const Vec3f cross = Cross(scene_.positions[v[1]] - p0, scene_.positions[v[2]] - p0);
-    l.area2[i] = Length(cross);
-    l.front_normal[i] = cross / std::fmax(l.area2[i], 1e-30f);
-  }
-  double total = 0.0;
-  std::vector<double> weights;
-  for (size_t i = 0; i < scene_.triangles.size(); ++i) {
-    const scenes::Material& m = scene_.materials[scene_.triangles[i].material];
-    const float e = scenes::Average(m.emission);
-    if (e <= 0.0f) continue;
-    const auto& v = scene_.triangles[i].v;
-    const float a = 0.5f * Length(Cross(scene_.positions[v[1]] - scene_.positions[v[0]],
-                                        scene_.positions[v[2]] - scene_.positions[v[0]]));
-    if (a <= 0.0f) continue;
-    l.triangles.push_back(static_cast<uint32_t>(i));
-    l.area.push_back(a);
-    weights.push_back(static_cast<double>(a) * e);
-    total += weights.back();
-  }
-  const bool has_area = total > 0.0;
-  const bool has_punctual = !scene_.lights.empty();
-  l.punctual_probability = has_punctual ? (has_area ? 0.5f : 1.0f) : 0.0f;
-  double running = 0.0;
-  for (size_t j = 0; j < l.triangles.size(); ++j) {
-    running += weights[j];
-    l.cdf.push_back(static_cast<float>(running / total));
-    l.pmf[l.triangles[j]] =
-        static_cast<float>(weights[j] / total) * (1.0f - l.punctual_probability);
-  }
-  if (!l.cdf.empty()) l.cdf.back() = 1.0f;
-  l.any = has_area || has_punctual;
+  lights_ = std::make_unique<LightTable>(BuildLightTable(scene_));
 }
 
 PathTracer::~PathTracer() = default;
 
-// The deep samples of one tile's pixels, in the order the tile visits them (row by row).
-struct TileSamples {
-  std::vector<uint32_t> layer;
-  std::vector<float> alpha;
-  std::vector<float> rgb;
-};
-
-// Traces the paths of one frame; holds the per-frame camera state.
-class Integrator {
- public:
-  Integrator(const PathTracer& tracer, const PinholeCamera& camera, const Eigen::Isometry3d& pose,
-             int frame)
-      : t_(tracer),
-        scene_(tracer.scene_),
-        lights_(*tracer.lights_),
-        opt_(tracer.options_),
-        camera_(camera),
-        frame_(frame),
-        origin_(ToVec(pose.translation())) {
-    const Eigen::Matrix3d r = pose.linear();
-    for (int i = 0; i < 3; ++i)
-      axis_[i] = ToVec(r.col(i));
-  }
-
-  // Unit world direction and camera-frame z of the ray through image point (px, py).
-  Vec3f Direction(double px, double py, float* cam_z) const {
-    const Vec3f d =
-        Normalize(Vec3f{static_cast<float>((px - camera_.RenderCx()) / camera_.fx),
-                        static_cast<float>((py - camera_.RenderCy()) / camera_.fy), 1.0f});
-    *cam_z = d.z;
-    return axis_[0] * d.x + axis_[1] * d.y + axis_[2] * d.z;
-  }
-
-  // Planar depth of the first hit along the pixel centre's ray; 0 on a miss.
-  float CenterDepth(int x, int y, uint64_t* rays) const {
-    float cam_z;
-    const Vec3f d = Direction(x, y, &cam_z);
-    ++*rays;
-    const RayHit hit = t_.caster().Intersect(origin_, d, 0.0f, kInf);
-    return hit.hit ? hit.t * cam_z : 0.0f;
-  }
-
-  // Radiance along one camera ray o + t d, whose first hit camera_hit is already traced.
-  Vec3f Trace(Vec3f o, Vec3f d, const RayHit& camera_hit, const PixelSampler& sampler,
-              uint32_t index, uint64_t* rays) const {
-    Vec3f radiance, beta = {1, 1, 1};
-    float prev_pdf = 0.0f;
-    const Vec3f env = {opt_.environment[0], opt_.environment[1], opt_.environment[2]};
-    for (int bounce = 0;; ++bounce) {
-      RayHit hit = camera_hit;
-      if (bounce > 0) {
-        ++*rays;
-        hit = t_.caster().Intersect(o, d, 0.0f, kInf);
-      }
-      if (!hit.hit) {
-        radiance += beta * env;
-        break;
-      }
-      const scenes::Triangle& tri = scene_.triangles[hit.triangle];
-      const scenes::Material& m = scene_.materials[tri.material];
-      const float b0 = 1.0f - hit.b1 - hit.b2;
-      const Vec3f p = o + d * hit.t;
-      const float area2 = lights_.area2[hit.triangle];
-      const Vec3f ng_front = lights_.front_normal[hit.triangle];
-      const Vec2f uv = scene_.Uv(tri, hit.b1, hit.b2);
-      // Emission (one-sided unless the material is double-sided).
-      const float cos_l = -Dot(d, ng_front);
-      if (scenes::MaxComponent(m.emission) > 0.0f && (m.double_sided || cos_l > 0.0f)) {
-        Vec3f le = m.emission;
-        if (m.emission_texture.Valid()) le *= TexRgb(lights_.textures, m.emission_texture, uv);
-        float w = 1.0f;
-        if (bounce > 0 && prev_pdf > 0.0f) {
-          const float light_pdf =
-              lights_.pmf[hit.triangle] * hit.t * hit.t / (0.5f * area2 * std::fabs(cos_l));
-          w = PowerHeuristic(prev_pdf, light_pdf);
-        }
-        radiance += beta * le * w;
-      }
-      if (bounce >= opt_.max_bounces) break;
-
-      // Shading frame on the side the ray came from.
-      Vec3f ng = cos_l > 0.0f ? ng_front : -ng_front;
-      Vec3f ns = Normalize(scene_.normals[tri.v[0]] * b0 + scene_.normals[tri.v[1]] * hit.b1 +
-                           scene_.normals[tri.v[2]] * hit.b2);
-      if (Dot(ns, ns) < 0.5f) ns = ng;
-      if (m.normal_texture.Valid() && !scene_.tangents.empty())
-        ns = NormalMapped(tri, b0, hit.b1, hit.b2, ns, m, uv);
-      if (Dot(ns, ng) < 0.0f) ns = -ns;
-      const Vec3f wo_world = -d;
-      if (Dot(ns, wo_world) <= 1e-4f) ns = ng;
-      Vec3f tx, ty;
-      Basis(ns, &tx, &ty);
-      const auto to_local = [&](Vec3f v) { return Vec3f{Dot(v, tx), Dot(v, ty), Dot(v, ns)}; };
-      SurfacePoint sp;
-      sp.base_color = m.base_color;
-      if (m.base_color_texture.Valid())
-        sp.base_color *= TexRgb(lights_.textures, m.base_color_texture, uv);
-      float metallic = m.metallic, roughness = m.roughness;
-      if (m.metallic_roughness_texture.Valid()) {
-        const Vec3f mr = TexRgb(lights_.textures, m.metallic_roughness_texture, uv);
-        roughness *= mr.y;
-        metallic *= mr.z;
-      }
-      sp.metallic = std::clamp(metallic, 0.0f, 1.0f);
-      const float r = std::clamp(roughness, 0.03f, 1.0f);
-      sp.alpha = r * r;
-      sp.diffuse_only = opt_.diffuse_only;
-      const Bsdf bsdf(sp, to_local(wo_world));
-      const float eps =
-          1e-4f *
-          MaxF(scenes::MaxComponent({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}), 1.0f);
-      const Vec3f x = p + ng * eps;
-      const uint32_t pair = 1 + bounce * kPairsPerBounce;
-      // Only the dimensions this bounce uses are drawn (a sample's value depends on its pair
-      // alone, so skipping unused ones changes nothing): without lights there is no next-event
-      // estimate, and the roulette dimension is drawn only where roulette is played.
-      float u_bsdf, v_bsdf, u_lobe;
-      sampler.Get2D(index, pair + 1, &u_bsdf, &v_bsdf);
-      if (lights_.any) {
-        float u_light, v_light, u_select;
-        sampler.Get2D(index, pair, &u_light, &v_light);
-        sampler.Get2D(index, pair + 2, &u_select, &u_lobe);
-        radiance += beta * SampleLight(bsdf, x, ng, to_local, u_select, u_light, v_light, rays);
-      } else {
-        u_lobe = sampler.GetV(index, pair + 2);
-      }
-
-      Vec3f wi_local, f;
-      float pdf;
-      if (!bsdf.Sample(u_bsdf, v_bsdf, u_lobe, &wi_local, &f, &pdf)) break;
-      const Vec3f wi = tx * wi_local.x + ty * wi_local.y + ns * wi_local.z;
-      if (Dot(wi, ng) <= 0.0f) break;
-      beta *= f * (wi_local.z / pdf);
-      prev_pdf = pdf;
-      if (bounce + 1 >= opt_.roulette_bounce) {
-        // Survival probability sqrt(max beta), as Cycles does: paths of low throughput live
-        // longer than with q = max beta, which costs a few more rays but lowers the variance of
-        // scenes lit by interreflection (the Godot room: RMSE -13% for +10% time at 64 spp).
-        const float q = MinF(std::sqrt(scenes::MaxComponent(beta)), 0.95f);
-        if (!(sampler.GetU(index, pair + 3) < q)) break;
-        beta *= 1.0f / q;
-      }
-      o = x;
-      d = wi;
-    }
-    return radiance;
-  }
-
- private:
-  // Shading normal n perturbed by m's normal texture at uv (glTF 2.0 spec 3.9.3):
-  // n' = normalize(T x + B y + n z) with (x, y, z) = (2 rgb - 1) * (scale, scale, 1), T the
-  // interpolated tangent made orthogonal to n and B = w (n x T).
-  Vec3f NormalMapped(const scenes::Triangle& tri, float b0, float b1, float b2, Vec3f n,
-                     const scenes::Material& m, Vec2f uv) const {
-    const auto& tangents = scene_.tangents;
-    Vec3f t = tangents[tri.v[0]] * b0 + tangents[tri.v[1]] * b1 + tangents[tri.v[2]] * b2;
-    t = t - n * Dot(n, t);
-    if (Dot(t, t) < 1e-12f) return n;  // No usable tangent (degenerate texture coordinates).
-    t = Normalize(t);
-    const Vec3f b = Cross(n, t) * scene_.tangent_signs[tri.v[0]];
-    const Vec3f c = TexRgb(lights_.textures, m.normal_texture, uv);
-    const Vec3f mapped = Normalize(t * ((2 * c.x - 1) * m.normal_scale) +
-                                   b * ((2 * c.y - 1) * m.normal_scale) + n * (2 * c.z - 1));
-    return Dot(mapped, mapped) > 0.5f ? mapped : n;
-  }
-
-  // One next-event estimate: a light chosen by power, MIS-weighted against BSDF sampling.
-  template <typename ToLocal>
-  Vec3f SampleLight(const Bsdf& bsdf, Vec3f x, Vec3f ng, const ToLocal& to_local, float u_select,
-                    float u, float v, uint64_t* rays) const {
-    Vec3f wi, li;
-    float dist, light_pdf = 0.0f;  // light_pdf = 0 marks a delta light (no MIS).
-    if (u_select < lights_.punctual_probability) {
-      const size_t n = scene_.lights.size();
-      const size_t i =
-          std::min(n - 1, static_cast<size_t>(u_select / lights_.punctual_probability * n));
-      const scenes::Light& l = scene_.lights[i];
-      const float select = lights_.punctual_probability / n;
-      if (l.type == scenes::Light::Type::kDirectional) {
-        wi = -l.direction;
-        dist = kInf;
-        li = l.intensity / select;
-      } else {
-        const Vec3f to = l.position - x;
-        dist = Length(to);
-        if (dist <= 0.0f) return {};
-        wi = to / dist;
-        float falloff = 1.0f;
-        if (l.type == scenes::Light::Type::kSpot) {
-          const float cd = Dot(-wi, l.direction);
-          const float co = std::cos(l.outer_cone_rad), ci = std::cos(l.inner_cone_rad);
-          falloff = std::clamp((cd - co) / std::fmax(ci - co, 1e-4f), 0.0f, 1.0f);
-          falloff *= falloff;
-        }
-        li = l.intensity * (falloff / (dist * dist * select));
-      }
-    } else if (!lights_.triangles.empty()) {
-      const float us =
-          (u_select - lights_.punctual_probability) / (1.0f - lights_.punctual_probability);
-      const size_t j = std::min(
-          lights_.triangles.size() - 1,
-          static_cast<size_t>(std::lower_bound(lights_.cdf.begin(), lights_.cdf.end(), us) -
-                              lights_.cdf.begin()));
-      const uint32_t t = lights_.triangles[j];
-      const scenes::Triangle& tri = scene_.triangles[t];
-      const scenes::Material& m = scene_.materials[tri.material];
-      const float su = std::sqrt(u);
-      const float b1 = 1.0f - su, b2 = v * su, b0 = 1.0f - b1 - b2;
-      const Vec3f p0 = scene_.positions[tri.v[0]], p1 = scene_.positions[tri.v[1]],
-                  p2 = scene_.positions[tri.v[2]];
-      const Vec3f q = p0 * b0 + p1 * b1 + p2 * b2;
-      const Vec3f to = q - x;
-      dist = Length(to);
-      if (dist <= 0.0f) return {};
-      wi = to / dist;
-      const Vec3f nl = lights_.front_normal[t];  // Normalize(Cross(p1 - p0, p2 - p0)).
-      const float cos_l = -Dot(wi, nl);
-      if (!m.double_sided && cos_l <= 0.0f) return {};
-      if (std::fabs(cos_l) < 1e-6f) return {};
-      Vec3f le = m.emission;
-      if (m.emission_texture.Valid() || m.IsCutout()) {
-        const Vec2f uv = scene_.Uv(tri, b1, b2);
-        if (m.emission_texture.Valid()) le *= TexRgb(lights_.textures, m.emission_texture, uv);
-        // A cutout emitter emits where it is present: the expected coverage, as BSDF-sampled
-        // rays see it (holes of masks emit nothing).
-        le *= Coverage(scene_, m, uv);
-      }
-      light_pdf = lights_.pmf[t] * dist * dist / (lights_.area[j] * std::fabs(cos_l));
-      li = le / light_pdf;
-      dist *= 0.9999f;
-    } else {
-      return {};
-    }
-    if (Dot(wi, ng) <= 0.0f) return {};
-    float bsdf_pdf;
-    const Vec3f wi_local = to_local(wi);
-    const Vec3f f = bsdf.Eval(wi_local, &bsdf_pdf);
-    if (scenes::MaxComponent(f) <= 0.0f) return {};
-    ++*rays;
-    if (t_.caster().Occluded(x, wi, 0.0f, dist)) return {};
-    const float w = light_pdf > 0.0f ? PowerHeuristic(light_pdf, bsdf_pdf) : 1.0f;
-    return f * li * (wi_local.z * w);
-  }
-
-  const PathTracer& t_;
-  const scenes::Scene& scene_;
-  const PathTracer::Lights& lights_;
-  const RenderOptions& opt_;
-  const PinholeCamera& camera_;
-  const int frame_;
-  Vec3f origin_;
-  Vec3f axis_[3];
-
- public:
-  // Renders one pixel into the frame buffers; appends its deep samples to *samples and stores
-  // their count in out->layers.sample_offsets[pixel + 1].
-  void Pixel(int x, int y, RenderedFrame* out, std::vector<float>* layer_acc, TileSamples* samples,
-             uint64_t* rays_out) const {
-    // Counted on this stack frame: the threads' totals share a cache line, and incrementing them
-    // per ray made each increment a cache miss (a third of the shading time).
-    uint64_t pixel_rays = 0;
-    uint64_t* rays = &pixel_rays;
-    const int width = camera_.RenderWidth();
-    const size_t pixel = static_cast<size_t>(y) * width + x;
-    const PixelSampler sampler(opt_.seed, static_cast<uint64_t>(frame_), pixel);
-    out->depth_m.pixels[pixel] = CenterDepth(x, y, rays);
-    const int layers = static_cast<int>(opt_.layer_depths_m.size());
-    std::fill(layer_acc->begin(), layer_acc->end(), 0.0f);
-    Vec3f sum;
-    // The camera rays of a pixel are nearly parallel: traced together as coherent packets.
-    constexpr int kChunk = 64;
-    Vec3f dirs[kChunk];
-    float cam_z[kChunk];
-    RayHit hits[kChunk];
-    for (int s0 = 0; s0 < opt_.spp; s0 += kChunk) {
-      const int n = std::min(kChunk, opt_.spp - s0);
-      for (int i = 0; i < n; ++i) {
-        float jx, jy;
-        sampler.Get2D(static_cast<uint32_t>(s0 + i), 0, &jx, &jy);
-        dirs[i] = Direction(x + jx - 0.5, y + jy - 0.5, &cam_z[i]);
-      }
-      t_.caster().IntersectCoherent(origin_, dirs, n, hits);
-      *rays += n;
-      for (int i = 0; i < n; ++i) {
-        Vec3f l = Trace(origin_, dirs[i], hits[i], sampler, static_cast<uint32_t>(s0 + i), rays);
-        if (!std::isfinite(l.x) || !std::isfinite(l.y) || !std::isfinite(l.z)) l = {};
-        sum += l;
-        if (layers) {
-          const int k = hits[i].hit
-                            ? NearestLayerInInverseDepth(hits[i].t * cam_z[i], opt_.layer_depths_m)
-                            : layers - 1;
-          float* acc = &(*layer_acc)[k * 4];
-          acc[0] += 1.0f;
-          acc[1] += l.x;
-          acc[2] += l.y;
-          acc[3] += l.z;
-        }
-      }
-    }
-    const float inv = 1.0f / opt_.spp;
-    for (int c = 0; c < 3; ++c)
-      out->linear.pixels[pixel * 3 + c] = sum[c] * inv;
-    if (layers) out->layers.sample_offsets[pixel + 1] = EmitSamples(*layer_acc, samples);
-    *rays_out += pixel_rays;
-  }
-
- private:
-  // One deep sample per occupied layer, near to far, from the per-layer (count, radiance sum)
-  // accumulators: A = n_k / remaining, C = S_k / remaining (see path_tracer.h). Returns the count.
-  uint32_t EmitSamples(const std::vector<float>& layer_acc, TileSamples* samples) const {
-    uint32_t count = 0;
-    float remaining = static_cast<float>(opt_.spp);  // Sub-pixel samples not in nearer layers.
-    for (size_t k = 0; k < opt_.layer_depths_m.size(); ++k) {
-      const float* acc = &layer_acc[k * 4];
-      if (acc[0] == 0.0f) continue;
-      samples->layer.push_back(static_cast<uint32_t>(k));
-      samples->alpha.push_back(acc[0] / remaining);
-      for (int c = 1; c < 4; ++c)
-        samples->rgb.push_back(acc[c] / remaining);
-      remaining -= acc[0];
-      ++count;
-    }
-    return count;
-  }
-};
-
-namespace {
-
-// The frame's square tiles (side tile, tiles_x per row); ForEachPixel visits one row by row.
-struct TileGrid {
-  int width, height, tile, tiles_x, tiles_y;
-  template <typename F>
-  void ForEachPixel(int index, const F& f) const {
-    const int x0 = (index % tiles_x) * tile, y0 = (index / tiles_x) * tile;
-    for (int y = y0; y < std::min(height, y0 + tile); ++y)
-      for (int x = x0; x < std::min(width, x0 + tile); ++x)
-        f(x, y);
-  }
-};
-
-// Moves the tiles' samples into scanline order; layers->sample_offsets holds each pixel's count
-// at [p + 1] on entry and the offsets on return. Z is the bank depth of the sample's layer.
-void AssembleLayers(const TileGrid& grid, std::vector<TileSamples>* tiles, DeepLayers* layers) {
-  std::vector<uint32_t>& offsets = layers->sample_offsets;
-  for (size_t p = 1; p < offsets.size(); ++p)
-    offsets[p] += offsets[p - 1];
-  const size_t total = offsets.back();
-  layers->layer.resize(total);
-  layers->depth_m.resize(total);
-  layers->alpha.resize(total);
-  layers->rgb.resize(3 * total);
-  for (size_t index = 0; index < tiles->size(); ++index) {
-    TileSamples& t = (*tiles)[index];
-    size_t i = 0;
-    grid.ForEachPixel(static_cast<int>(index), [&](int x, int y) {
-      const size_t p = static_cast<size_t>(y) * grid.width + x;
-      for (uint32_t s = offsets[p]; s < offsets[p + 1]; ++s, ++i) {
-        layers->layer[s] = t.layer[i];
-        layers->depth_m[s] = static_cast<float>(layers->layer_depths_m[t.layer[i]]);
-        layers->alpha[s] = t.alpha[i];
-        std::copy_n(&t.rgb[3 * i], 3, &layers->rgb[3 * s]);
-      }
-    });
-    t = TileSamples();  // Frees the tile's buffers as soon as they are copied.
-  }
-}
-
-}  // namespace
-
 RenderedFrame PathTracer::Render(const PinholeCamera& camera,
                                  const Eigen::Isometry3d& world_from_cam, int frame_index) const {
   camera.Check();
-  const int w = camera.RenderWidth(), h = camera.RenderHeight();
-  const int layers = static_cast<int>(options_.layer_depths_m.size());
-  RenderedFrame out;
-  out.linear = Image(w, h, 3);
-  out.depth_m = Image(w, h, 1);
-  if (layers) {
-    out.layers.width = w;
-    out.layers.height = h;
-    out.layers.layer_depths_m = options_.layer_depths_m;
-    out.layers.guard_px = camera.guard_px;
-    out.layers.sample_offsets.assign(out.linear.PixelCount() + 1, 0);
+  RenderedFrame frame =
+      RenderFrame(scene_, *lights_, *caster_, options_, camera, world_from_cam, frame_index);
+  if (options_.denoise) {
+    Image denoised = Denoise(frame.linear, frame.depth_m, frame.guides, options_.denoiser,
+                             ResolveThreadCount(options_.threads));
+    if (!options_.layer_depths_m.empty()) RescaleLayers(frame.linear, denoised, &frame.layers);
+    frame.linear = std::move(denoised);
   }
-  const Integrator integrator(*this, camera, world_from_cam, frame_index);
-  const int tile = options_.tile_px;
-  const TileGrid grid{w, h, tile, (w + tile - 1) / tile, (h + tile - 1) / tile};
-  const int threads = ResolveThreadCount(options_.threads);
-  std::vector<uint64_t> rays(threads, 0);
-  std::vector<std::vector<float>> acc(threads, std::vector<float>(4 * std::max(layers, 1)));
-  std::vector<TileSamples> tiles(static_cast<size_t>(grid.tiles_x) * grid.tiles_y);
-  ParallelFor(grid.tiles_x * grid.tiles_y, threads, [&](int index, int thread) {
-    const FlushDenormals flush;
-    grid.ForEachPixel(index, [&](int x, int y) {
-      integrator.Pixel(x, y, &out, &acc[thread], &tiles[index], &rays[thread]);
-    });
-  });
-  if (layers) AssembleLayers(grid, &tiles, &out.layers);
-  for (uint64_t r : rays)
-    out.rays += r;
-  return out;
+  return frame;
 }
 
 }  // namespace codedvo::renderer

@@ -29,6 +29,7 @@
 #include "core/image.h"
 #include "core/option_table.h"
 #include "renderer/camera.h"
+#include "renderer/denoiser.h"
 #include "scenes/scene.h"
 
 namespace codedvo::renderer {
@@ -43,6 +44,8 @@ struct RenderOptions {
   std::array<float, 3> environment = {0.0f, 0.0f, 0.0f};  // Radiance of rays that escape.
   bool diffuse_only = false;           // Treat every material as Lambert with albedo = base colour.
   std::vector<double> layer_depths_m;  // PSF-bank depth samples (increasing); empty: no layers.
+  bool denoise = false;                // Denoise radiance and layers (renderer/denoiser.h).
+  DenoiserOptions denoiser;            // The denoiser's parameters (used with denoise).
 
   // Throws codedvo::Error naming the first field out of range.
   void Check() const;
@@ -57,9 +60,10 @@ struct RenderOptions {
 struct RenderedFrame {
   Image linear;   // RenderWidth x RenderHeight x 3, linear radiance (R, G, B = 610/530/470 nm).
   Image depth_m;  // RenderWidth x RenderHeight x 1, planar z-depth of the pixel centre; 0 = miss.
-  DeepLayers layers;  // RenderWidth x RenderHeight deep samples, near to far; empty without
-                      // layer depths.
-  uint64_t rays = 0;  // Rays traced (camera, bounce and shadow rays).
+  DeepLayers layers;    // RenderWidth x RenderHeight deep samples, near to far; empty without
+                        // layer depths.
+  GuideBuffers guides;  // RenderWidth x RenderHeight first-hit features (the denoiser's guides).
+  uint64_t rays = 0;    // Rays traced (camera, bounce and shadow rays).
 };
 
 // Estimated peak memory of rendering and writing one frame, bytes: the frame buffers (linear
@@ -74,6 +78,7 @@ void CheckFrameMemory(const PinholeCamera& camera, const RenderOptions& options,
                       uint64_t available_bytes);
 
 class RayCaster;
+struct LightTable;
 
 class PathTracer {
  public:
@@ -83,7 +88,8 @@ class PathTracer {
   PathTracer(const PathTracer&) = delete;
   PathTracer& operator=(const PathTracer&) = delete;
 
-  // Renders frame frame_index (part of every sample's seed) from pose world_from_cam.
+  // Renders frame frame_index (part of every sample's seed) from pose world_from_cam; with
+  // options.denoise, linear holds the denoised radiance and the layers are rescaled to it.
   RenderedFrame Render(const PinholeCamera& camera, const Eigen::Isometry3d& world_from_cam,
                        int frame_index) const;
 
@@ -91,13 +97,10 @@ class PathTracer {
   const RenderOptions& options() const { return options_; }
 
  private:
-  struct Lights;
   const scenes::Scene& scene_;
   RenderOptions options_;
   std::unique_ptr<RayCaster> caster_;
-  std::unique_ptr<Lights> lights_;
-
-  friend class Integrator;
+  std::unique_ptr<LightTable> lights_;
 };
 
 }  // namespace codedvo::renderer

@@ -41,9 +41,10 @@ struct FrameFile {
   bool deep;  // layers/: a deep file.
 };
 
-// The files of frame stem: the guard-padded linear/ and layers/, the camera-sized rgb/, depth/.
+// The files of frame stem: the guard-padded linear/, layers/ and AOVs, the camera-sized rgb/,
+// depth/.
 std::vector<FrameFile> FrameFiles(const SequenceFolder& folder, const std::string& stem,
-                                  bool layers, const PinholeCamera& camera) {
+                                  bool layers, bool aovs, const PinholeCamera& camera) {
   const int w = camera.width, h = camera.height;
   const int pw = camera.RenderWidth(), ph = camera.RenderHeight();
   std::vector<FrameFile> files = {{folder.Linear(stem), pw, ph, false},
@@ -51,6 +52,10 @@ std::vector<FrameFile> FrameFiles(const SequenceFolder& folder, const std::strin
                                   {folder.DepthPng(stem), w, h, false},
                                   {folder.Rgb(stem), w, h, false}};
   if (layers) files.push_back({folder.Layers(stem), pw, ph, true});
+  if (aovs) {
+    files.push_back({folder.Albedo(stem), pw, ph, false});
+    files.push_back({folder.Normal(stem), pw, ph, false});
+  }
   return files;
 }
 
@@ -69,14 +74,15 @@ std::string FrameProblem(const std::vector<FrameFile>& files) {
 std::vector<int> FramesToRender(const SequenceFolder& folder, const PinholeCamera& camera,
                                 bool layers, const SequenceOptions& options, SequenceStats* stats) {
   if (options.resume) {
-    for (const fs::path& sub : {folder.root / kRgbFolder, folder.root / kLinearFolder,
-                                folder.root / kDepthFolder, folder.root / kLayersFolder})
-      stats->temporaries_removed += RemoveStaleTemporaries(sub);
+    for (const char* sub :
+         {kRgbFolder, kLinearFolder, kDepthFolder, kLayersFolder, kAlbedoFolder, kNormalFolder})
+      stats->temporaries_removed += RemoveStaleTemporaries(folder.root / sub);
   }
   std::vector<int> todo;
   for (int i = options.shard_index; i < stats->frames; i += options.shard_count) {
     ++stats->shard_frames;
-    const std::vector<FrameFile> files = FrameFiles(folder, FrameStem(i), layers, camera);
+    const std::vector<FrameFile> files =
+        FrameFiles(folder, FrameStem(i), layers, options.aovs, camera);
     if (options.resume && std::all_of(files.begin(), files.end(),
                                       [](const FrameFile& f) { return fs::exists(f.path); })) {
       if (FrameProblem(files).empty()) {
@@ -91,21 +97,25 @@ std::vector<int> FramesToRender(const SequenceFolder& folder, const PinholeCamer
 }
 
 void WriteFrame(const SequenceFolder& folder, const std::string& stem, const RenderedFrame& f,
-                const PinholeCamera& camera, const RenderOptions& ro, double exposure) {
+                const PinholeCamera& camera, const RenderOptions& ro,
+                const SequenceOptions& options) {
   // The files are independent: written in parallel (PNG and EXR compression is a few percent of
   // a 64-spp frame).
   std::vector<std::function<void()>> writes;
   if (!ro.layer_depths_m.empty())  // Deep samples near to far (core/deep_layers.h).
     writes.push_back([&] { WriteDeepLayers(folder.Layers(stem), f.layers); });
   const Image depth = CropBorder(f.depth_m, camera.guard_px);
-  writes.push_back([&] {
-    ImageWriteOptions half;
-    half.exr_half = true;  // Radiance to 11 significant bits; float only beyond half's range.
-    WriteImage(folder.Linear(stem), f.linear, half);
-  });
+  ImageWriteOptions half;
+  half.exr_half = true;  // Radiance to 11 significant bits; float only beyond half's range.
+  writes.push_back([&] { WriteImage(folder.Linear(stem), f.linear, half); });
+  if (options.aovs) {
+    writes.push_back([&] { WriteImage(folder.Albedo(stem), f.guides.albedo, half); });
+    writes.push_back([&] { WriteImage(folder.Normal(stem), f.guides.normal, half); });
+  }
   writes.push_back([&] { WriteDepth(folder.DepthExr(stem), depth, 1.0); });
   writes.push_back([&] { WriteDepth(folder.DepthPng(stem), depth, kSequencePngDepthScale); });
-  writes.push_back([&] { WriteRgb(folder.Rgb(stem), f.linear, camera.guard_px, exposure); });
+  writes.push_back(
+      [&] { WriteRgb(folder.Rgb(stem), f.linear, camera.guard_px, options.exposure); });
   ParallelFor(static_cast<int>(writes.size()), ro.threads,
               [&](int index, int) { writes[index](); });
 }
@@ -126,6 +136,7 @@ OptionTable<SequenceOptions> SequenceOptions::Table() {
   t.Add("exposure", &O::exposure,
         "rgb/ = sRGB(clamp(exposure x linear)); exposure only, no tone mapping");
   t.Add("resume", &O::resume, "Skip frames whose files all exist");
+  t.Add("aovs", &O::aovs, "Also write albedo/ and normal/, the first-hit guide buffers");
   return t;
 }
 
@@ -143,6 +154,7 @@ SequenceStats RenderSequence(const PathTracer& tracer, const PinholeCamera& came
   sequence_camera.intrinsics = camera.Intrinsics();
   sequence_camera.exposure = options.exposure;
   sequence_camera.layer_depths_m = tracer.options().layer_depths_m;
+  sequence_camera.aovs = options.aovs;
   sequence_camera.frames = static_cast<int>(poses.size());
   sequence_camera.fps =
       poses.size() > 1
@@ -164,7 +176,7 @@ SequenceStats RenderSequence(const PathTracer& tracer, const PinholeCamera& came
   const auto start = std::chrono::steady_clock::now();
   for (int i : todo) {
     const RenderedFrame frame = tracer.Render(camera, poses.poses[i].WorldFromCam(), i);
-    WriteFrame(folder, FrameStem(i), frame, camera, tracer.options(), options.exposure);
+    WriteFrame(folder, FrameStem(i), frame, camera, tracer.options(), options);
     stats.rays += frame.rays;
     stats.depth.AddFrame(frame.depth_m, camera.guard_px);
     ++stats.rendered;

@@ -27,12 +27,13 @@ struct SequenceOptions {
   bool resume = false;            // Skip frames whose files all exist.
   double exposure = 1.0;          // rgb/ = sRGB(clamp(exposure * linear, 0, 1)).
   bool progress = false;          // Draw a progress bar with ETA on stderr.
+  bool aovs = false;              // Also write albedo/ and normal/ (the denoiser's guides).
   // Depth samples of SequenceStats::depth's layer occupancy; empty: the tracer's layer_depths_m.
   std::vector<double> statistics_depths_m;
 
   // Throws codedvo::Error naming the first field out of range.
   void Check() const;
-  // The plain fields, resume and exposure (out_dir and the shard are where a run writes, the
+  // The plain fields, resume, exposure and aovs (out_dir and the shard are where a run writes, the
   // rest follow from other options): JSON keys (the field names), help and flags.
   static OptionTable<SequenceOptions> Table();
 };

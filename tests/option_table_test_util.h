@@ -61,13 +61,23 @@ void ExpectOneFlagPerField(const std::string& help, const OptionTable<Options>& 
   }
 }
 
+// The values of json that are not objects, counting those inside nested objects: one per
+// table field ("denoiser.iterations" is a leaf of the object "denoiser").
+inline size_t LeafCount(const nlohmann::json& json) {
+  if (!json.is_object()) return 1;
+  size_t count = 0;
+  for (const auto& item : json)
+    count += LeafCount(item);
+  return count;
+}
+
 // changed (which differs from Options() in some field) writes JSON that reads back into the
 // same JSON; an unknown key and a badly typed value are errors naming context and the key.
 template <typename Options>
 void ExpectJsonRoundTrip(const OptionTable<Options>& table, const Options& changed) {
   const nlohmann::json json = table.ToJson(changed);
   EXPECT_NE(json, table.ToJson(Options()));
-  EXPECT_EQ(json.size(), table.fields().size());
+  EXPECT_EQ(LeafCount(json), table.fields().size());
   Options back;
   table.ReadJson(json, "options.json", &back);
   EXPECT_EQ(table.ToJson(back), json);

@@ -23,6 +23,8 @@ TEST(RendererOptions, TablesRoundTripTheirJsonAndNameUnknownKeys) {
   render.environment = {0.5f, 0.25f, 1.0f};
   render.layer_depths_m = {0.5, 1.0, 2.0};
   render.diffuse_only = true;
+  render.denoise = true;
+  render.denoiser.iterations = 3;
   testing::ExpectJsonRoundTrip(RenderOptions::Table(), render);
   // The JSON of run records and camera.json: the table's, plus what the channels mean; threads
   // is left out (the output does not depend on it).
@@ -104,13 +106,17 @@ TEST(RenderLimits, FrameMemoryIsEstimatedAndCheckedUpFront) {
   camera.width = 640;
   camera.height = 480;
   RenderOptions options;
-  EXPECT_EQ(EstimateFrameBytes(camera, options), 640u * 480u * 48u);
+  // Frame buffers and copies 48 bytes per pixel, guide buffers 28, the denoiser 100.
+  EXPECT_EQ(EstimateFrameBytes(camera, options), 640u * 480u * 76u);
+  options.denoise = true;
+  EXPECT_EQ(EstimateFrameBytes(camera, options), 640u * 480u * 176u);
+  options.denoise = false;
   options.layer_depths_m = {0.5, 1.0, 2.0};
-  EXPECT_EQ(EstimateFrameBytes(camera, options), 640u * 480u * (48u + 4u + 3u * 24u * 2u));
+  EXPECT_EQ(EstimateFrameBytes(camera, options), 640u * 480u * (76u + 4u + 3u * 24u * 2u));
   camera.width = 16000;
   camera.height = 8000;
   EXPECT_EQ(testing::ErrorOf([&] { CheckFrameMemory(camera, options, 1ull << 30); }),
-            "render: a 16000x8000 frame with 3 layers needs about 23.4 GiB of memory, more than "
+            "render: a 16000x8000 frame with 3 layers needs about 26.7 GiB of memory, more than "
             "the 1.0 GiB this machine has");
   EXPECT_EQ(testing::ErrorOf([&] { CheckFrameMemory(camera, options, 1ull << 40); }), "");
   camera.height = 16000;

@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/json_fields.h"
+#include "core/sequence_folder.h"
 #include "renderer/depth_statistics.h"
 #include "renderer/handheld_trajectory.h"
 #include "renderer/ray_caster.h"
@@ -226,6 +227,57 @@ TEST(Sequence, ShardsPartitionFramesAndResumeSkipsCompleteOnes) {
   EXPECT_EQ(ReadDeepLayers(dir / "layers/000004.exr").width, f.camera.RenderWidth());
   // Frame 1 re-rendered by another shard layout has the same pixels: shards merge by construction.
   EXPECT_EQ(ReadImage(dir / "linear/000001.exr").pixels, frame1);
+}
+
+// --denoise: linear/ holds the denoised radiance and layers/ flattens to it; --aovs writes the
+// guides (albedo/, normal/, guard-padded); camera.json records both and the denoiser's options;
+// --resume checks the guide files too.
+TEST(Sequence, DenoisedFramesAndGuideBuffers) {
+  testing::TempDir dir;
+  Fixture f;
+  f.camera.guard_px = 2;
+  f.render.denoise = true;
+  const PathTracer tracer(f.scene, f.render);
+  SequenceOptions o;
+  o.out_dir = dir.path();
+  o.aovs = true;
+  RenderSequence(tracer, f.camera, Line(2), o, {});
+  const Image linear = ReadImage(dir / "linear/000001.exr");
+  const Image flat = FlattenDeepLayers(ReadDeepLayers(dir / "layers/000001.exr"));
+  ASSERT_EQ(flat.pixels.size(), linear.pixels.size());
+  for (size_t i = 0; i < flat.pixels.size(); ++i)
+    EXPECT_NEAR(flat.pixels[i], linear.pixels[i], 2e-3 * linear.pixels[i] + 1e-6);
+  // The same frame without the denoiser differs (the corridor at 2 spp is noisy).
+  RenderOptions plain = f.render;
+  plain.denoise = false;
+  const Image noisy =
+      PathTracer(f.scene, plain).Render(f.camera, Line(2).poses[1].WorldFromCam(), 1).linear;
+  double change = 0;
+  for (size_t i = 0; i < noisy.pixels.size(); ++i)
+    change += std::fabs(noisy.pixels[i] - linear.pixels[i]);
+  EXPECT_GT(change / noisy.pixels.size(), 1e-3);
+  const Image albedo = ReadImage(dir / "albedo/000001.exr");
+  const Image normal = ReadImage(dir / "normal/000001.exr");
+  EXPECT_EQ(albedo.width, 20);
+  EXPECT_EQ(normal.height, 16);
+  for (size_t p = 0; p < normal.PixelCount(); ++p) {
+    const float* n = &normal.pixels[3 * p];
+    EXPECT_LE(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1.01f);  // Means of unit normals.
+    for (int c = 0; c < 3; ++c)
+      EXPECT_TRUE(albedo.pixels[3 * p + c] >= 0.0f && albedo.pixels[3 * p + c] <= 1.0f);
+  }
+  const nlohmann::json cam = ReadJsonFile((dir / "camera.json").string());
+  EXPECT_EQ(cam["aovs"], true);
+  EXPECT_EQ(cam["padded_folders"], (nlohmann::json{"linear", "layers", "albedo", "normal"}));
+  EXPECT_EQ(cam["source"]["render"]["denoise"], true);
+  EXPECT_EQ(cam["source"]["render"]["denoiser"]["iterations"], 5);
+  EXPECT_EQ(ReadSequenceCamera(dir / "camera.json").aovs, true);
+  // Resume: a damaged guide file makes its frame broken.
+  o.resume = true;
+  fs::resize_file(dir / "normal/000000.exr", 10);
+  const SequenceStats st = RenderSequence(tracer, f.camera, Line(2), o, {});
+  EXPECT_EQ(st.redone, 1);
+  EXPECT_EQ(st.skipped, 1);
 }
 
 TEST(Sequence, GuardBandPadsLinearAndLayersAndCropsRgbAndDepth) {
