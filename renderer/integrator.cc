@@ -16,6 +16,7 @@
 #include "renderer/lights.h"
 #include "renderer/ray_caster.h"
 #include "renderer/sampler.h"
+#include "renderer/shading_normal.h"
 
 namespace codedvo::renderer {
 
@@ -171,7 +172,7 @@ class Integrator {
         ns = NormalMapped(tri, b0, hit.b1, hit.b2, ns, m, uv);
       if (Dot(ns, ng) < 0.0f) ns = -ns;
       const Vec3f wo_world = -d;
-      if (Dot(ns, wo_world) <= 1e-4f) ns = ng;
+      ns = EnsureValidReflection(ng, wo_world, ns);  // Bent as Cycles does, not dropped.
       Vec3f tx, ty;
       Basis(ns, &tx, &ty);
       const auto to_local = [&](Vec3f v) { return Vec3f{Dot(v, tx), Dot(v, ty), Dot(v, ns)}; };

@@ -56,25 +56,29 @@ TEST(NormalMap, FlatTexelKeepsTheNormal) {
               1e-5);
 }
 
+// The tilts stay below 45 degrees: seen head on, a normal tilted further mirrors the view below
+// the surface and is bent toward the face (renderer/shading_normal.h, tested there).
 TEST(NormalMap, TiltAlongTheTangentScalesByItsCosine) {
-  const float theta = 1.0471976f;  // 60 degrees: cos = 0.5.
+  const float theta = 0.6981317f;  // 40 degrees.
   const Vec3f tilted = {std::sin(theta), 0.0f, std::cos(theta)};
   EXPECT_NEAR(CentreRadiance(NormalMappedQuad(tilted, {0, 0, 1})),
-              0.5 * kAlbedo / M_PI * kIrradiance, 2e-3);
+              std::cos(theta) * kAlbedo / M_PI * kIrradiance, 2e-3);
   // The light tilted the same way (towards +x as seen from the surface) lights it head on.
   const Vec3f toward = {-std::sin(theta), 0.0f, std::cos(theta)};  // Travels to -x, +z.
   EXPECT_NEAR(CentreRadiance(NormalMappedQuad(tilted, toward)), kAlbedo / M_PI * kIrradiance, 2e-3);
 }
 
 TEST(NormalMap, TiltAlongTheBitangentFollowsMinusV) {
-  const float theta = 0.7853982f;                                 // 45 degrees.
+  const float theta = 0.5235988f;                                 // 30 degrees.
   const Vec3f tilted = {0.0f, std::sin(theta), std::cos(theta)};  // Towards +y (bitangent).
   // A light travelling to -y arrives from +y: head on for the mapped normal.
   const Vec3f from_plus_y = {0.0f, -std::sin(theta), std::cos(theta)};
   const Vec3f from_minus_y = {0.0f, std::sin(theta), std::cos(theta)};
   EXPECT_NEAR(CentreRadiance(NormalMappedQuad(tilted, from_plus_y)), kAlbedo / M_PI * kIrradiance,
               2e-3);
-  EXPECT_NEAR(CentreRadiance(NormalMappedQuad(tilted, from_minus_y)), 0.0, 1e-6);  // cos 90.
+  // From -y the light makes 2 theta = 60 degrees with the mapped normal: cos = 0.5.
+  EXPECT_NEAR(CentreRadiance(NormalMappedQuad(tilted, from_minus_y)),
+              0.5 * kAlbedo / M_PI * kIrradiance, 2e-3);
 }
 
 }  // namespace
