@@ -1,15 +1,28 @@
-// Surface scattering for glTF metallic-roughness (glTF 2.0 spec, appendix B): a Lambert lobe
-// weighted by (1 - metallic)(1 - F) plus a GGX microfacet lobe (Walter et al., EGSR 2007, eqs.
-// 33-34) with separable Smith masking G = G1(wo) G1(wi) and Schlick Fresnel with
-// F0 = mix(0.04, base_colour, metallic). The GGX lobe is sampled from its visible normals
-// (Heitz, JCGT 7(4) 2018), pdf(wi) = G1(wo) D(h) / (4 cos_o). All vectors are in a local frame
-// with the shading normal along +z.
+// Surface scattering of glTF metallic-roughness materials, in two models. Both have a GGX
+// microfacet lobe (Walter et al., EGSR 2007, eqs. 33-34) with separable Smith masking
+// G = G1(wo) G1(wi), sampled from its visible normals (Heitz, JCGT 7(4) 2018), pdf(wi) =
+// G1(wo) D(h) / (4 cos_o), and F0 = mix(0.04, base_colour, metallic). With cos_d = wi.h:
+//
+// gltf (the glTF 2.0 specification, appendix B):
+//   f = F_s f_ggx + (1 - F_s) (1 - metallic) base / pi + f_ms,
+//   F_s = F0 + (1 - F0) (1 - cos_d)^5 (Schlick), f_ms Kulla-Conty's multiple-scattering lobe
+//   (renderer/ggx_albedo.h), which a white rough metal needs to reflect all light.
+// blender (what Blender's glTF importer builds: Principled BSDF v1 with specular 0.5, as Cycles
+// 3.4 evaluates it; Burley, "Physically Based Shading at Disney", SIGGRAPH 2012, section 5.3):
+//   f = F_p f_ggx + (1 - metallic) base / pi (1 + (F_D90 - 1) F_L) (1 + (F_D90 - 1) F_V),
+//   F_D90 = 0.5 + 2 roughness cos_d^2, F_L = (1 - cos_i)^5, F_V = (1 - cos_o)^5 (retro-reflection,
+//   no (1 - F) on the diffuse), F_p = F0 + (1 - F0) (F_eta(cos_d) - F_eta(1)) / (1 - F_eta(1)) with
+//   F_eta the exact dielectric Fresnel of eta = 1.5 (Walter et al. 2007, eq. 22): Cycles'
+//   interpolated principled Fresnel, eta = 2 / (1 - sqrt(0.08 specular)) - 1.
+// All vectors are in a local frame with the shading normal along +z.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 
+#include "core/enum_names.h"
+#include "renderer/ggx_albedo.h"
 #include "scenes/vec.h"
 
 namespace codedvo::renderer {
@@ -54,10 +67,17 @@ inline void SinCos2Pi(float u, float* sin_out, float* cos_out) {
   std::memcpy(cos_out, &cos_bits, 4);
 }
 
+enum class MaterialModel { kGltf, kBlender };
+inline constexpr EnumEntry<MaterialModel> kMaterialModelNames[] = {
+    {MaterialModel::kGltf, "gltf"}, {MaterialModel::kBlender, "blender"}};
+
 struct SurfacePoint {
-  Vec3f base_color;           // Linear base colour (factor x texture).
-  float metallic = 0.0f;      // [0, 1].
-  float alpha = 1.0f;         // GGX alpha = roughness^2, clamped away from 0.
+  Vec3f base_color;        // Linear base colour (factor x texture).
+  float metallic = 0.0f;   // [0, 1].
+  float alpha = 1.0f;      // GGX alpha = roughness^2, clamped away from 0.
+  float roughness = 1.0f;  // Perceptual roughness (Burley's F_D90), sqrt(alpha).
+  MaterialModel model = MaterialModel::kGltf;
+  const GgxAlbedoTable* albedo_table = nullptr;  // gltf: energy compensation; null: none.
   bool diffuse_only = false;  // Pure Lambert with albedo base_color (validation renders).
 
   // Probability of sampling the specular lobe.
@@ -68,6 +88,25 @@ struct SurfacePoint {
 // a2 = alpha^2.
 inline float SmithG1OverCos(float cos_v, float a2) {
   return 2.0f / (cos_v + std::sqrt(a2 + (1.0f - a2) * cos_v * cos_v));
+}
+
+// Fresnel reflectance of a dielectric of relative index eta for cosine c (unpolarised; Walter
+// et al. 2007, eq. 22); 1 under total internal reflection.
+inline float DielectricFresnel(float c, float eta) {
+  const float g2 = eta * eta - 1.0f + c * c;
+  if (g2 <= 0.0f) return 1.0f;
+  const float g = std::sqrt(g2);
+  const float a = (g - c) / (g + c);
+  const float b = (c * (g + c) - 1.0f) / (c * (g - c) + 1.0f);
+  return 0.5f * a * a * (1.0f + b * b);
+}
+
+// Principled v1's Fresnel: f0 blended to 1 as the eta = 1.5 dielectric's rises from its normal
+// value (see the header comment).
+inline Vec3f PrincipledFresnel(Vec3f f0, float cos_d) {
+  constexpr float kEta = 1.5f, kNormal = 0.04f;  // DielectricFresnel(1, 1.5) = 0.04.
+  const float w = (DielectricFresnel(MaxF(cos_d, 0.0f), kEta) - kNormal) / (1.0f - kNormal);
+  return f0 + (Vec3f{1, 1, 1} - f0) * MaxF(w, 0.0f);
 }
 
 inline Vec3f Schlick(Vec3f f0, float cos_d) {
@@ -108,7 +147,10 @@ class Bsdf {
         a2_(s.alpha * s.alpha),
         lambda_o_(valid_ ? SmithG1OverCos(wo.z, a2_) : 0.0f),
         f0_(Vec3f{0.04f, 0.04f, 0.04f} * (1.0f - s.metallic) + s.base_color * s.metallic),
-        diffuse_(s.base_color * ((1.0f - s.metallic) / kPi)) {}
+        diffuse_(s.base_color * ((1.0f - s.metallic) / kPi)) {
+    if (valid_ && s.model == MaterialModel::kGltf && s.albedo_table && !s.diffuse_only)
+      SetUpCompensation();
+  }
 
   // f(wo, wi) (without the cosine) and the sampling pdf of wi (solid angle).
   Vec3f Eval(Vec3f wi, float* pdf) const {
@@ -120,11 +162,21 @@ class Bsdf {
       return s_.base_color * (1.0f / kPi);
     }
     const Vec3f h = scenes::Normalize(wo_ + wi);
-    const Vec3f F = Schlick(f0_, scenes::Dot(wo_, h));
     const float d = h.z * h.z * (a2_ - 1.0f) + 1.0f;
     const float quarter_d_lambda_o = a2_ * lambda_o_ / (4.0f * kPi * d * d);  // D Lambda_o / 4.
     *pdf = p_spec_ * quarter_d_lambda_o + (1.0f - p_spec_) * pdf_diffuse;
-    return F * (quarter_d_lambda_o * SmithG1OverCos(wi.z, a2_)) + (Vec3f{1, 1, 1} - F) * diffuse_;
+    const float cos_d = scenes::Dot(wo_, h);
+    const float specular = quarter_d_lambda_o * SmithG1OverCos(wi.z, a2_);
+    if (s_.model == MaterialModel::kBlender) {
+      const float fl = Pow5(1.0f - wi.z), fv = Pow5(1.0f - wo_.z);
+      const float fd90 = 0.5f + 2.0f * s_.roughness * cos_d * cos_d;
+      const float burley = (1.0f + (fd90 - 1.0f) * fl) * (1.0f + (fd90 - 1.0f) * fv);
+      return PrincipledFresnel(f0_, cos_d) * specular + diffuse_ * burley;
+    }
+    const Vec3f F = Schlick(f0_, cos_d);
+    Vec3f f = F * specular + (Vec3f{1, 1, 1} - F) * diffuse_;
+    if (compensate_) f += ms_ * (1.0f - s_.albedo_table->Albedo(wi.z, s_.roughness));
+    return f;
   }
 
   // Samples wi; returns false if the sample is below the surface. *f and *pdf as Eval.
@@ -145,11 +197,32 @@ class Bsdf {
   }
 
  private:
+  static float Pow5(float x) {
+    const float x2 = x * x;
+    return x2 * x2 * x;
+  }
+
+  // ms_ = F_ms (1 - E(mu_o)) / (pi (1 - E_avg)), the factor of f_ms that depends on wo alone.
+  void SetUpCompensation() {
+    const float e_avg = s_.albedo_table->AverageAlbedo(s_.roughness);
+    if (!(1.0f - e_avg > 1e-4f)) return;  // Smooth: nothing is lost to multiple scattering.
+    const Vec3f f_avg = f0_ + (Vec3f{1, 1, 1} - f0_) * (1.0f / 21.0f);
+    const float e_o = s_.albedo_table->Albedo(wo_.z, s_.roughness);
+    for (int c = 0; c < 3; ++c) {
+      const float fa = f_avg[c];
+      const float f_ms = fa * fa * e_avg / (1.0f - fa * (1.0f - e_avg));
+      ms_[c] = f_ms * (1.0f - e_o) / (kPi * (1.0f - e_avg));
+    }
+    compensate_ = true;
+  }
+
   SurfacePoint s_;
   Vec3f wo_;
   bool valid_;
   float p_spec_, a2_, lambda_o_;
   Vec3f f0_, diffuse_;
+  bool compensate_ = false;
+  Vec3f ms_;
 };
 
 }  // namespace codedvo::renderer

@@ -90,11 +90,13 @@ struct TileSamples {
 // Traces the paths of one frame; holds the per-frame camera state.
 class Integrator {
  public:
-  Integrator(const scenes::Scene& scene, const LightTable& lights, const RayCaster& caster,
+  Integrator(const scenes::Scene& scene, const LightTable& lights,
+             const GgxAlbedoTable* albedo_table, const RayCaster& caster,
              const RenderOptions& options, const PinholeCamera& camera,
              const Eigen::Isometry3d& pose, int frame)
       : scene_(scene),
         lights_(lights),
+        albedo_table_(albedo_table),
         caster_(caster),
         opt_(options),
         camera_(camera),
@@ -189,6 +191,9 @@ class Integrator {
       sp.metallic = std::clamp(metallic, 0.0f, 1.0f);
       const float r = std::clamp(roughness, 0.03f, 1.0f);
       sp.alpha = r * r;
+      sp.roughness = r;
+      sp.model = opt_.material_model;
+      sp.albedo_table = albedo_table_;
       sp.diffuse_only = opt_.diffuse_only;
       if (bounce == 0) {
         first->normal = ns;
@@ -333,6 +338,7 @@ class Integrator {
 
   const scenes::Scene& scene_;
   const LightTable& lights_;
+  const GgxAlbedoTable* albedo_table_;
   const RayCaster& caster_;
   const RenderOptions& opt_;
   const PinholeCamera& camera_;
@@ -472,9 +478,9 @@ void AssembleLayers(const TileGrid& grid, std::vector<TileSamples>* tiles, DeepL
 }  // namespace
 
 RenderedFrame RenderFrame(const scenes::Scene& scene, const LightTable& lights,
-                          const RayCaster& caster, const RenderOptions& options,
-                          const PinholeCamera& camera, const Eigen::Isometry3d& world_from_cam,
-                          int frame_index) {
+                          const GgxAlbedoTable* albedo_table, const RayCaster& caster,
+                          const RenderOptions& options, const PinholeCamera& camera,
+                          const Eigen::Isometry3d& world_from_cam, int frame_index) {
   const int w = camera.RenderWidth(), h = camera.RenderHeight();
   const int layers = static_cast<int>(options.layer_depths_m.size());
   RenderedFrame out;
@@ -490,7 +496,8 @@ RenderedFrame RenderFrame(const scenes::Scene& scene, const LightTable& lights,
     out.layers.guard_px = camera.guard_px;
     out.layers.sample_offsets.assign(out.linear.PixelCount() + 1, 0);
   }
-  const Integrator integrator(scene, lights, caster, options, camera, world_from_cam, frame_index);
+  const Integrator integrator(scene, lights, albedo_table, caster, options, camera, world_from_cam,
+                              frame_index);
   const int tile = options.tile_px;
   const TileGrid grid{w, h, tile, (w + tile - 1) / tile, (h + tile - 1) / tile};
   const int threads = ResolveThreadCount(options.threads);

@@ -10,15 +10,17 @@
 
 namespace codedvo::renderer {
 
+class GgxAlbedoTable;
 struct LightTable;
 class RayCaster;
 
 // Renders frame frame_index of scene from world_from_cam: radiance, centre depth, deep layers
-// (with options.layer_depths_m) and the denoiser's guide buffers, before any denoising. The
+// (with options.layer_depths_m) and the denoiser's guide buffers, before any denoising.
+// albedo_table: the gltf model's energy compensation (null: none). The
 // result is identical for any options.threads.
 RenderedFrame RenderFrame(const scenes::Scene& scene, const LightTable& lights,
-                          const RayCaster& caster, const RenderOptions& options,
-                          const PinholeCamera& camera, const Eigen::Isometry3d& world_from_cam,
-                          int frame_index);
+                          const GgxAlbedoTable* albedo_table, const RayCaster& caster,
+                          const RenderOptions& options, const PinholeCamera& camera,
+                          const Eigen::Isometry3d& world_from_cam, int frame_index);
 
 }  // namespace codedvo::renderer

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/limits.h"
 #include "core/parallel.h"
+#include "renderer/ggx_albedo.h"
 #include "renderer/integrator.h"
 #include "renderer/lights.h"
 #include "renderer/ray_caster.h"
@@ -56,6 +57,10 @@ OptionTable<RenderOptions> RenderOptions::Table() {
   t.Add("tile_px", &O::tile_px, "Square tile side, pixels: the unit of parallel work");
   t.Add("environment", &O::environment, "Radiance of rays that escape, R G B");
   t.Add("diffuse_only", &O::diffuse_only, "Render every material as Lambert (validation)");
+  t.AddEnum(
+      "material_model", [](O& o) -> MaterialModel& { return o.material_model; },
+      kMaterialModelNames,
+      "BSDF: gltf (the glTF specification's) or blender (Principled v1, as Blender's importer)");
   t.Add("layer_depths_m", &O::layer_depths_m,
         "PSF-bank depth samples of the deep layers, increasing metres (empty: no layers)");
   t.Add("denoise", &O::denoise, "Denoise the radiance (A-Trous, variance-guided), layers too");
@@ -77,6 +82,8 @@ PathTracer::PathTracer(const scenes::Scene& scene, const RenderOptions& options)
   Ensure(!scene_.triangles.empty(), "scene '" + scene_.name + "' has no triangles");
   caster_ = std::make_unique<RayCaster>(scene_);
   lights_ = std::make_unique<LightTable>(BuildLightTable(scene_));
+  if (options_.material_model == MaterialModel::kGltf && !options_.diffuse_only)
+    albedo_table_ = std::make_unique<GgxAlbedoTable>();
 }
 
 PathTracer::~PathTracer() = default;
@@ -84,8 +91,8 @@ PathTracer::~PathTracer() = default;
 RenderedFrame PathTracer::Render(const PinholeCamera& camera,
                                  const Eigen::Isometry3d& world_from_cam, int frame_index) const {
   camera.Check();
-  RenderedFrame frame =
-      RenderFrame(scene_, *lights_, *caster_, options_, camera, world_from_cam, frame_index);
+  RenderedFrame frame = RenderFrame(scene_, *lights_, albedo_table_.get(), *caster_, options_,
+                                    camera, world_from_cam, frame_index);
   if (options_.denoise) {
     Image denoised = Denoise(frame.linear, frame.depth_m, frame.guides, options_.denoiser,
                              ResolveThreadCount(options_.threads));

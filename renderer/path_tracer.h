@@ -28,6 +28,7 @@
 #include "core/deep_layers.h"
 #include "core/image.h"
 #include "core/option_table.h"
+#include "renderer/bsdf.h"
 #include "renderer/camera.h"
 #include "renderer/denoiser.h"
 #include "scenes/scene.h"
@@ -42,7 +43,8 @@ struct RenderOptions {
   int threads = 0;          // Worker threads; <= 0 means all cores.
   int tile_px = 16;         // Square tile side: the unit of parallel work.
   std::array<float, 3> environment = {0.0f, 0.0f, 0.0f};  // Radiance of rays that escape.
-  bool diffuse_only = false;           // Treat every material as Lambert with albedo = base colour.
+  bool diffuse_only = false;  // Treat every material as Lambert with albedo = base colour.
+  MaterialModel material_model = MaterialModel::kGltf;  // BSDF model (renderer/bsdf.h).
   std::vector<double> layer_depths_m;  // PSF-bank depth samples (increasing); empty: no layers.
   bool denoise = false;                // Denoise radiance and layers (renderer/denoiser.h).
   DenoiserOptions denoiser;            // The denoiser's parameters (used with denoise).
@@ -77,6 +79,7 @@ uint64_t EstimateFrameBytes(const PinholeCamera& camera, const RenderOptions& op
 void CheckFrameMemory(const PinholeCamera& camera, const RenderOptions& options,
                       uint64_t available_bytes);
 
+class GgxAlbedoTable;
 class RayCaster;
 struct LightTable;
 
@@ -101,6 +104,7 @@ class PathTracer {
   RenderOptions options_;
   std::unique_ptr<RayCaster> caster_;
   std::unique_ptr<LightTable> lights_;
+  std::unique_ptr<GgxAlbedoTable> albedo_table_;  // The gltf model's energy compensation.
 };
 
 }  // namespace codedvo::renderer

@@ -111,3 +111,109 @@ TEST(Bsdf, PdfIntegratesToOneAndSamplesAreConsistent) {
 
 }  // namespace
 }  // namespace codedvo::renderer
+
+namespace codedvo::renderer {
+namespace {
+
+// int f(wo, wi) cos_i dwi by the midpoint rule on a (cos_i, phi) grid (f is smooth when rough).
+float DirectionalAlbedo(const SurfacePoint& sp, float cos_o, int channel = 1) {
+  const Vec3f wo = {std::sqrt(1 - cos_o * cos_o), 0.0f, cos_o};
+  const Bsdf bsdf(sp, wo);
+  constexpr int kN = 256;
+  double sum = 0;
+  for (int i = 0; i < kN; ++i)
+    for (int j = 0; j < kN; ++j) {
+      const float c = (i + 0.5f) / kN, phi = 2 * kPi * (j + 0.5f) / kN;
+      const float s = std::sqrt(1 - c * c);
+      float pdf;
+      sum += bsdf.Eval({s * std::cos(phi), s * std::sin(phi), c}, &pdf)[channel] * c;
+    }
+  return static_cast<float>(sum * 2 * kPi / (kN * kN));
+}
+
+// 2 int albedo(mu) mu dmu: the albedo under a uniform sky.
+float HemisphericalAlbedo(const SurfacePoint& sp) {
+  constexpr int kN = 32;
+  double sum = 0;
+  for (int i = 0; i < kN; ++i) {
+    const float mu = (i + 0.5f) / kN;
+    sum += DirectionalAlbedo(sp, mu) * mu;
+  }
+  return static_cast<float>(2 * sum / kN);
+}
+
+SurfacePoint White(float roughness, float metallic, MaterialModel model) {
+  SurfacePoint sp;
+  sp.base_color = {1, 1, 1};
+  sp.metallic = metallic;
+  sp.roughness = roughness;
+  sp.alpha = roughness * roughness;
+  sp.model = model;
+  return sp;
+}
+
+// The blender model against Principled v1's textbook form (bsdf.h's header comment).
+TEST(Bsdf, BlenderModelIsPrincipledV1) {
+  SurfacePoint sp = White(0.6f, 0.3f, MaterialModel::kBlender);
+  sp.base_color = {0.9f, 0.4f, 0.1f};
+  const float a2 = sp.alpha * sp.alpha;
+  const Vec3f wo = scenes::Normalize({-0.3f, 0.2f, 0.7f});
+  const Bsdf bsdf(sp, wo);
+  const auto fresnel = [](float c) {  // Exact dielectric, eta 1.5.
+    const float g = std::sqrt(1.5f * 1.5f - 1 + c * c);
+    const float a = (g - c) / (g + c), b = (c * (g + c) - 1) / (c * (g - c) + 1);
+    return 0.5f * a * a * (1 + b * b);
+  };
+  for (const Vec3f wi_raw : {Vec3f{0.3f, -0.2f, 0.7f}, Vec3f{0.8f, 0.5f, 0.1f}}) {
+    const Vec3f wi = scenes::Normalize(wi_raw);
+    const Vec3f h = scenes::Normalize(wo + wi);
+    const float cd = scenes::Dot(wi, h);
+    const float d = h.z * h.z * (a2 - 1) + 1, dggx = a2 / (kPi * d * d);
+    const auto g1 = [&](float c) { return 2 * c / (c + std::sqrt(a2 + (1 - a2) * c * c)); };
+    const float fd90 = 0.5f + 2 * sp.roughness * cd * cd;
+    const float burley =
+        (1 + (fd90 - 1) * std::pow(1 - wi.z, 5.0f)) * (1 + (fd90 - 1) * std::pow(1 - wo.z, 5.0f));
+    const float w = (fresnel(cd) - 0.04f) / 0.96f;
+    float pdf;
+    const Vec3f f = bsdf.Eval(wi, &pdf);
+    for (int ch = 0; ch < 3; ++ch) {
+      const float f0 = 0.04f * (1 - sp.metallic) + sp.base_color[ch] * sp.metallic;
+      const float expected = (f0 + (1 - f0) * w) * dggx * g1(wo.z) * g1(wi.z) / (4 * wo.z * wi.z) +
+                             (1 - sp.metallic) * sp.base_color[ch] / kPi * burley;
+      EXPECT_NEAR(f[ch], expected, 1e-5f * expected) << ch;
+    }
+  }
+}
+
+// Issue 10's measurement: "white" (Blender's default base colour, 0.8) at roughness 1 reflects
+// 0.78 per bounce under the glTF specification's BRDF and 0.87 in Blender's Principled v1.
+TEST(Bsdf, WhiteRoughDielectricAlbedoOfBothModels) {
+  const GgxAlbedoTable table;
+  SurfacePoint gltf = White(1.0f, 0.0f, MaterialModel::kGltf);
+  gltf.base_color = {0.8f, 0.8f, 0.8f};
+  gltf.albedo_table = &table;
+  SurfacePoint blender = White(1.0f, 0.0f, MaterialModel::kBlender);
+  blender.base_color = gltf.base_color;
+  const float a_gltf = HemisphericalAlbedo(gltf);
+  const float a_blender = HemisphericalAlbedo(blender);
+  EXPECT_NEAR(a_gltf, 0.78f, 0.015f);
+  EXPECT_NEAR(a_blender, 0.87f, 0.015f);
+}
+
+// Kulla-Conty: a white rough metal reflects all light from every direction (within the
+// table's quadrature); without the compensation single scattering loses up to a fifth.
+TEST(Bsdf, EnergyCompensationKeepsAWhiteRoughMetalWhite) {
+  const GgxAlbedoTable table;
+  for (float roughness : {0.5f, 1.0f}) {
+    SurfacePoint sp = White(roughness, 1.0f, MaterialModel::kGltf);
+    const float lossy = DirectionalAlbedo(sp, 0.5f);
+    sp.albedo_table = &table;
+    for (float cos_o : {0.1f, 0.5f, 1.0f})
+      EXPECT_NEAR(DirectionalAlbedo(sp, cos_o), 1.0f, 0.01f) << roughness << " " << cos_o;
+    EXPECT_LT(lossy, roughness == 1.0f ? 0.85f : 0.97f) << roughness;
+    EXPECT_NEAR(table.Albedo(0.5f, roughness), lossy, 0.01f);  // The table is the lossy albedo.
+  }
+}
+
+}  // namespace
+}  // namespace codedvo::renderer

@@ -78,6 +78,32 @@ scenes::Scene Wall(float z) {
   return s;
 }
 
+// A white rough metal under a white sky reflects all of it with the gltf model's energy
+// compensation (single-scattering GGX alone returns about 0.8 at roughness 1), and the
+// material model is recorded.
+TEST(PathTracer, WhiteFurnaceWithARoughMetalStaysWhite) {
+  scenes::Scene s;
+  s.name = "metal floor";
+  scenes::Material metal = Diffuse(1.0f);
+  metal.metallic = 1.0f;
+  metal.roughness = 1.0f;
+  s.materials.push_back(metal);
+  AddQuad(&s, {-50, -50, 1}, {100, 0, 0}, {0, 100, 0}, 0);  // z = 1, facing -z (the camera).
+  RenderOptions o;
+  o.spp = 256;
+  o.max_bounces = 1;
+  o.environment = {1, 1, 1};
+  o.threads = 2;
+  const Image img =
+      PathTracer(s, o).Render(SmallCamera(8, 8, 8.0), Eigen::Isometry3d::Identity(), 0).linear;
+  EXPECT_NEAR(Mean(img), 1.0, 0.01);
+  o.material_model = MaterialModel::kBlender;  // Cycles' single-scattering GGX loses energy.
+  const Image lossy =
+      PathTracer(s, o).Render(SmallCamera(8, 8, 8.0), Eigen::Isometry3d::Identity(), 0).linear;
+  EXPECT_LT(Mean(lossy), 0.9);
+  EXPECT_EQ(o.ToJson()["material_model"], "blender");
+}
+
 TEST(PathTracer, FrontoParallelWallHasExactPlanarDepthAndIdentityLooksAlongPlusZ) {
   RenderOptions o;
   o.spp = 1;
