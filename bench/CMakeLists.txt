@@ -9,6 +9,16 @@ configure_file(bench_code.py.in ${CMAKE_BINARY_DIR}/bin/bench_code @ONLY
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ
   WORLD_EXECUTE)
 add_custom_target(bench_code DEPENDS codedvo random_depth_rgbd)
+# bench_denoise: render --denoise at 8 spp vs 64 spp (error, texture detail, cost, ORB-SLAM2 ATE;
+# a script, see bench_denoise.py.in).
+configure_file(bench_denoise.py.in ${CMAKE_BINARY_DIR}/bin/bench_denoise @ONLY
+  FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ
+  WORLD_EXECUTE)
+# bench_fidelity: codedvo render --material-model blender vs Blender Cycles with matched settings
+# (mean-radiance ratios, noise-free RMSE, depth agreement; a script, see bench_fidelity.py.in).
+configure_file(bench_fidelity.py.in ${CMAKE_BINARY_DIR}/bin/bench_fidelity @ONLY
+  FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ
+  WORLD_EXECUTE)
 # bench_render: codedvo render vs Blender Cycles (renderer; a script, see bench/bench_render.sh.in).
 configure_file(bench_render.sh.in ${CMAKE_BINARY_DIR}/bin/bench_render @ONLY
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ

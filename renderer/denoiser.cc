@@ -186,20 +186,20 @@ void AddTap(const Planes& p, const IterationParams& q, int y, int kx, int ky, Ro
   const float* gy = &p.slope[1][row];
   const float* lc = &p.color[3][row];
   const float *n0 = &p.normal[0][row], *n1 = &p.normal[1][row], *n2 = &p.normal[2][row];
-  const float* zt = &p.depth[tap_row + ox];
-  const float* lt = &p.color[3][tap_row + ox];
-  const float *t0 = &p.normal[0][tap_row + ox], *t1 = &p.normal[1][tap_row + ox],
-              *t2 = &p.normal[2][tap_row + ox];
-  const float *c0 = &p.color[0][tap_row + ox], *c1 = &p.color[1][tap_row + ox],
-              *c2 = &p.color[2][tap_row + ox];
-  const float* vt = &p.variance[tap_row + ox];
+  // Tap planes indexed [x + ox] (a pointer offset by ox could point before the plane).
+  const float* zt = &p.depth[tap_row];
+  const float* lt = &p.color[3][tap_row];
+  const float *t0 = &p.normal[0][tap_row], *t1 = &p.normal[1][tap_row], *t2 = &p.normal[2][tap_row];
+  const float *c0 = &p.color[0][tap_row], *c1 = &p.color[1][tap_row], *c2 = &p.color[2][tap_row];
+  const float* vt = &p.variance[tap_row];
   const float fox = static_cast<float>(ox), foy = static_cast<float>(oy);
   for (int x = x0; x < x1; ++x) {
     const float den =
         q.sigma_z * std::fabs(gx[x] * fox + gy[x] * foy) + std::max(1e-3f * zc[x], 1e-6f);
-    const float e = std::min(
-        std::fabs(zc[x] - zt[x]) / den + std::fabs(lc[x] - lt[x]) * s->scale[x], kMaxExponent);
-    float d = std::max(n0[x] * t0[x] + n1[x] * t1[x] + n2[x] * t2[x], 0.0f);
+    const float e =
+        std::min(std::fabs(zc[x] - zt[x + ox]) / den + std::fabs(lc[x] - lt[x + ox]) * s->scale[x],
+                 kMaxExponent);
+    float d = std::max(n0[x] * t0[x + ox] + n1[x] * t1[x + ox] + n2[x] * t2[x + ox], 0.0f);
     if (q.square_chain) {
       for (int i = 0; i < q.squarings; ++i)
         d *= d;
@@ -207,12 +207,12 @@ void AddTap(const Planes& p, const IterationParams& q, int y, int kx, int ky, Ro
       d = std::pow(d, q.exponent);
     }
     const float w = h * d * ExpNeg(e);
-    s->color[0][x] += w * c0[x];
-    s->color[1][x] += w * c1[x];
-    s->color[2][x] += w * c2[x];
-    s->color[3][x] += w * lt[x];
+    s->color[0][x] += w * c0[x + ox];
+    s->color[1][x] += w * c1[x + ox];
+    s->color[2][x] += w * c2[x + ox];
+    s->color[3][x] += w * lt[x + ox];
     s->weight[x] += w;
-    s->variance[x] += w * w * vt[x];
+    s->variance[x] += w * w * vt[x + ox];
   }
 }
 
