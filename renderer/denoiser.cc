@@ -6,8 +6,13 @@
 #include <cstdint>
 #include <cstring>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "core/error.h"
 #include "core/parallel.h"
+#include "renderer/bsdf.h"
 
 namespace codedvo::renderer {
 namespace {
@@ -174,45 +179,152 @@ struct RowSums {
   }
 };
 
+// max(0, d)^(2^kSquarings) by repeated squaring; kSquarings < 0: max(0, d)^exponent by pow.
+template <int kSquarings>
+inline float NormalWeight(float d, float exponent) {
+  d = MaxF(d, 0.0f);
+  if constexpr (kSquarings < 0) {
+    return std::pow(d, exponent);
+  } else {
+    for (int i = 0; i < kSquarings; ++i)
+      d *= d;
+    return d;
+  }
+}
+
 // Adds tap (kx, ky) to row y's sums, for the pixels whose tap lies inside the image. Branch
-// free over x, so that it vectorises.
-void AddTap(const Planes& p, const IterationParams& q, int y, int kx, int ky, RowSums* s) {
+// free over x, with restrict pointers, so that it vectorises (4 pixels per SSE instruction).
+template <int kSquarings>
+void AddTapAs(const Planes& p, const IterationParams& q, int y, int kx, int ky, RowSums* s) {
   const int ox = kx * q.step, oy = ky * q.step, ys = y + oy;
   const int x0 = std::max(0, -ox), x1 = std::min(p.width, p.width - ox);
-  const size_t row = static_cast<size_t>(y) * p.width, tap_row = static_cast<size_t>(ys) * p.width;
+  if (x0 >= x1) return;
+  const size_t row = static_cast<size_t>(y) * p.width + x0;
+  const size_t tap = static_cast<size_t>(ys) * p.width + x0 + ox;  // >= 0: x0 + ox >= 0.
+  const int n = x1 - x0;
   const float h = kKernel[kx + 2] * kKernel[ky + 2];
-  const float* zc = &p.depth[row];
-  const float* gx = &p.slope[0][row];
-  const float* gy = &p.slope[1][row];
-  const float* lc = &p.color[3][row];
-  const float *n0 = &p.normal[0][row], *n1 = &p.normal[1][row], *n2 = &p.normal[2][row];
-  // Tap planes indexed [x + ox] (a pointer offset by ox could point before the plane).
-  const float* zt = &p.depth[tap_row];
-  const float* lt = &p.color[3][tap_row];
-  const float *t0 = &p.normal[0][tap_row], *t1 = &p.normal[1][tap_row], *t2 = &p.normal[2][tap_row];
-  const float *c0 = &p.color[0][tap_row], *c1 = &p.color[1][tap_row], *c2 = &p.color[2][tap_row];
-  const float* vt = &p.variance[tap_row];
+  const float* __restrict zc = &p.depth[row];
+  const float* __restrict gx = &p.slope[0][row];
+  const float* __restrict gy = &p.slope[1][row];
+  const float* __restrict lc = &p.color[3][row];
+  const float* __restrict n0 = &p.normal[0][row];
+  const float* __restrict n1 = &p.normal[1][row];
+  const float* __restrict n2 = &p.normal[2][row];
+  const float* __restrict scale = &s->scale[x0];
+  const float* __restrict zt = &p.depth[tap];
+  const float* __restrict lt = &p.color[3][tap];
+  const float* __restrict t0 = &p.normal[0][tap];
+  const float* __restrict t1 = &p.normal[1][tap];
+  const float* __restrict t2 = &p.normal[2][tap];
+  const float* __restrict c0 = &p.color[0][tap];
+  const float* __restrict c1 = &p.color[1][tap];
+  const float* __restrict c2 = &p.color[2][tap];
+  const float* __restrict vt = &p.variance[tap];
+  float* __restrict s0 = &s->color[0][x0];
+  float* __restrict s1 = &s->color[1][x0];
+  float* __restrict s2 = &s->color[2][x0];
+  float* __restrict s3 = &s->color[3][x0];
+  float* __restrict sw = &s->weight[x0];
+  float* __restrict sv = &s->variance[x0];
   const float fox = static_cast<float>(ox), foy = static_cast<float>(oy);
-  for (int x = x0; x < x1; ++x) {
-    const float den =
-        q.sigma_z * std::fabs(gx[x] * fox + gy[x] * foy) + std::max(1e-3f * zc[x], 1e-6f);
-    const float e =
-        std::min(std::fabs(zc[x] - zt[x + ox]) / den + std::fabs(lc[x] - lt[x + ox]) * s->scale[x],
-                 kMaxExponent);
-    float d = std::max(n0[x] * t0[x + ox] + n1[x] * t1[x + ox] + n2[x] * t2[x + ox], 0.0f);
-    if (q.square_chain) {
-      for (int i = 0; i < q.squarings; ++i)
-        d *= d;
-    } else {
-      d = std::pow(d, q.exponent);
+  const float sigma_z = q.sigma_z, exponent = q.exponent;
+  int x = 0;
+#if defined(__SSE2__)
+  if constexpr (kSquarings >= 0) {
+    // Four pixels at a time, the same operations in the same order as the scalar loop below, so
+    // the result is bit for bit the same (min/max as a > b ? a : b, as MaxF / MinF).
+    const __m128 v_sigma = _mm_set1_ps(sigma_z), v_fox = _mm_set1_ps(fox), v_foy = _mm_set1_ps(foy),
+                 v_h = _mm_set1_ps(h);
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    const auto fabs4 = [&](__m128 v) { return _mm_and_ps(v, abs_mask); };
+    const auto max4 = [](__m128 a, __m128 b) {  // a > b ? a : b.
+      const __m128 gt = _mm_cmpgt_ps(a, b);
+      return _mm_or_ps(_mm_and_ps(gt, a), _mm_andnot_ps(gt, b));
+    };
+    const auto min4 = [](__m128 a, __m128 b) {  // a < b ? a : b.
+      const __m128 lt = _mm_cmplt_ps(a, b);
+      return _mm_or_ps(_mm_and_ps(lt, a), _mm_andnot_ps(lt, b));
+    };
+    for (; x + 4 <= n; x += 4) {
+      const __m128 z = _mm_loadu_ps(zc + x);
+      const __m128 slope = fabs4(_mm_add_ps(_mm_mul_ps(_mm_loadu_ps(gx + x), v_fox),
+                                            _mm_mul_ps(_mm_loadu_ps(gy + x), v_foy)));
+      const __m128 den = _mm_add_ps(_mm_mul_ps(v_sigma, slope),
+                                    max4(_mm_mul_ps(_mm_set1_ps(1e-3f), z), _mm_set1_ps(1e-6f)));
+      const __m128 lum_t = _mm_loadu_ps(lt + x);
+      const __m128 e = min4(_mm_add_ps(_mm_div_ps(fabs4(_mm_sub_ps(z, _mm_loadu_ps(zt + x))), den),
+                                       _mm_mul_ps(fabs4(_mm_sub_ps(_mm_loadu_ps(lc + x), lum_t)),
+                                                  _mm_loadu_ps(scale + x))),
+                            _mm_set1_ps(kMaxExponent));
+      __m128 d = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_loadu_ps(n0 + x), _mm_loadu_ps(t0 + x)),
+                                       _mm_mul_ps(_mm_loadu_ps(n1 + x), _mm_loadu_ps(t1 + x))),
+                            _mm_mul_ps(_mm_loadu_ps(n2 + x), _mm_loadu_ps(t2 + x)));
+      d = max4(d, _mm_setzero_ps());
+      for (int i = 0; i < kSquarings; ++i)
+        d = _mm_mul_ps(d, d);
+      // ExpNeg, four lanes.
+      const __m128 t = _mm_mul_ps(_mm_sub_ps(_mm_setzero_ps(), e), _mm_set1_ps(1.44269504f));
+      const __m128i i =
+          _mm_sub_epi32(_mm_cvttps_epi32(_mm_add_ps(t, _mm_set1_ps(32.0f))), _mm_set1_epi32(32));
+      const __m128 f = _mm_sub_ps(t, _mm_cvtepi32_ps(i));
+      __m128 poly = _mm_set1_ps(0.00133335581f);
+      for (const float c : {0.00961812911f, 0.0555041087f, 0.240226507f, 0.693147182f, 1.0f})
+        poly = _mm_add_ps(_mm_set1_ps(c), _mm_mul_ps(f, poly));
+      const __m128 pow2 =
+          _mm_castsi128_ps(_mm_slli_epi32(_mm_add_epi32(i, _mm_set1_epi32(127)), 23));
+      const __m128 w = _mm_mul_ps(_mm_mul_ps(v_h, d), _mm_mul_ps(poly, pow2));
+      const auto accumulate = [&](float* sum, const float* value) {
+        _mm_storeu_ps(sum + x,
+                      _mm_add_ps(_mm_loadu_ps(sum + x), _mm_mul_ps(w, _mm_loadu_ps(value + x))));
+      };
+      accumulate(s0, c0);
+      accumulate(s1, c1);
+      accumulate(s2, c2);
+      accumulate(s3, lt);
+      _mm_storeu_ps(sw + x, _mm_add_ps(_mm_loadu_ps(sw + x), w));
+      _mm_storeu_ps(sv + x, _mm_add_ps(_mm_loadu_ps(sv + x),
+                                       _mm_mul_ps(_mm_mul_ps(w, w), _mm_loadu_ps(vt + x))));
     }
-    const float w = h * d * ExpNeg(e);
-    s->color[0][x] += w * c0[x + ox];
-    s->color[1][x] += w * c1[x + ox];
-    s->color[2][x] += w * c2[x + ox];
-    s->color[3][x] += w * lt[x + ox];
-    s->weight[x] += w;
-    s->variance[x] += w * w * vt[x + ox];
+  }
+#endif
+  for (; x < n; ++x) {
+    const float den = sigma_z * std::fabs(gx[x] * fox + gy[x] * foy) + MaxF(1e-3f * zc[x], 1e-6f);
+    const float e =
+        MinF(std::fabs(zc[x] - zt[x]) / den + std::fabs(lc[x] - lt[x]) * scale[x], kMaxExponent);
+    const float wn =
+        NormalWeight<kSquarings>(n0[x] * t0[x] + n1[x] * t1[x] + n2[x] * t2[x], exponent);
+    const float w = h * wn * ExpNeg(e);
+    s0[x] += w * c0[x];
+    s1[x] += w * c1[x];
+    s2[x] += w * c2[x];
+    s3[x] += w * lt[x];
+    sw[x] += w;
+    sv[x] += w * w * vt[x];
+  }
+}
+
+// AddTapAs for the iteration's normal exponent.
+void AddTap(const Planes& p, const IterationParams& q, int y, int kx, int ky, RowSums* s) {
+  if (!q.square_chain) return AddTapAs<-1>(p, q, y, kx, ky, s);
+  switch (q.squarings) {
+    case 0:
+      return AddTapAs<0>(p, q, y, kx, ky, s);
+    case 1:
+      return AddTapAs<1>(p, q, y, kx, ky, s);
+    case 2:
+      return AddTapAs<2>(p, q, y, kx, ky, s);
+    case 3:
+      return AddTapAs<3>(p, q, y, kx, ky, s);
+    case 4:
+      return AddTapAs<4>(p, q, y, kx, ky, s);
+    case 5:
+      return AddTapAs<5>(p, q, y, kx, ky, s);
+    case 6:
+      return AddTapAs<6>(p, q, y, kx, ky, s);
+    case 7:
+      return AddTapAs<7>(p, q, y, kx, ky, s);
+    default:
+      return AddTapAs<-1>(p, q, y, kx, ky, s);
   }
 }
 
