@@ -328,7 +328,8 @@ void AddTap(const Planes& p, const IterationParams& q, int y, int kx, int ky, Ro
   }
 }
 
-// One A-Trous iteration: p's colour and variance filtered into *out (shaped as p).
+// One A-Trous iteration: p's colour and variance filtered into out->color and out->variance
+// (sized as p's; out's other planes are not used).
 void Iterate(const Planes& p, const IterationParams& q, int threads, Planes* out) {
   ParallelFor(p.height, threads, [&](int y, int) {
     RowSums s(p.width);
@@ -398,7 +399,10 @@ Image Denoise(const Image& linear, const Image& depth_m, const GuideBuffers& gui
   while (q.squarings < 10 && std::ldexp(1.0, q.squarings) < options.sigma_normal)
     ++q.squarings;
   q.square_chain = std::ldexp(1.0, q.squarings) == options.sigma_normal;
-  Planes next = p;
+  Planes next;  // Only what Iterate writes: the filtered colour and variance.
+  for (auto& plane : next.color)
+    plane.resize(p.variance.size());
+  next.variance.resize(p.variance.size());
   for (int i = 0; i < options.iterations; ++i) {
     q.step = 1 << i;
     Iterate(p, q, threads, &next);
