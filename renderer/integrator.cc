@@ -30,8 +30,10 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// Dimension pairs of the sampler: 0 = pixel jitter, then kPairsPerBounce per bounce.
-constexpr uint32_t kPairsPerBounce = 4;
+// Dimension pairs of the sampler: 0 = pixel jitter, then kPairsPerBounce per bounce (light,
+// BSDF, light choice + lobe, roulette, environment).
+constexpr uint32_t kPairsPerBounce = 5;
+constexpr float kInvPi = 0.318309886f;
 
 Vec3f ToVec(const Eigen::Vector3d& v) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
@@ -131,8 +133,9 @@ class Integrator {
               uint32_t index, FirstHit* first, uint64_t* rays) const {
     first->normal = -d;
     Vec3f radiance, beta = {1, 1, 1};
-    float prev_pdf = 0.0f;
+    float prev_pdf = 0.0f, prev_env_pdf = 0.0f;  // BSDF and environment pdfs of direction d.
     const Vec3f env = {opt_.environment[0], opt_.environment[1], opt_.environment[2]};
+    const bool sample_env = scenes::MaxComponent(env) > 0.0f;
     for (int bounce = 0;; ++bounce) {
       RayHit hit = camera_hit;
       if (bounce > 0) {
@@ -140,7 +143,11 @@ class Integrator {
         hit = caster_.Intersect(o, d, 0.0f, kInf);
       }
       if (!hit.hit) {
-        radiance += beta * env;
+        // MIS against the environment's next-event estimate at the previous vertex.
+        const float w = bounce > 0 && prev_env_pdf > 0.0f && prev_pdf > 0.0f
+                            ? PowerHeuristic(prev_pdf, prev_env_pdf)
+                            : 1.0f;
+        radiance += beta * env * w;
         break;
       }
       const scenes::Triangle& tri = scene_.triangles[hit.triangle];
@@ -218,6 +225,11 @@ class Integrator {
       } else {
         u_lobe = sampler.GetV(index, pair + 2);
       }
+      if (sample_env) {
+        float u_env, v_env;
+        sampler.Get2D(index, pair + 4, &u_env, &v_env);
+        radiance += beta * SampleEnvironment(bsdf, x, ng, to_local, env, u_env, v_env, rays);
+      }
 
       Vec3f wi_local, f;
       float pdf;
@@ -226,6 +238,7 @@ class Integrator {
       if (Dot(wi, ng) <= 0.0f) break;
       beta *= f * (wi_local.z / pdf);
       prev_pdf = pdf;
+      prev_env_pdf = sample_env ? Dot(wi, ng) * kInvPi : 0.0f;  // SampleEnvironment's density.
       if (bounce + 1 >= opt_.roulette_bounce) {
         // Survival probability sqrt(max beta), as Cycles does: paths of low throughput live
         // longer than with q = max beta, which costs a few more rays but lowers the variance of
@@ -334,6 +347,32 @@ class Integrator {
     if (caster_.Occluded(x, wi, 0.0f, dist)) return {};
     const float w = light_pdf > 0.0f ? PowerHeuristic(light_pdf, bsdf_pdf) : 1.0f;
     return f * li * (wi_local.z * w);
+  }
+
+  // One next-event estimate of the environment: a direction drawn cosine-weighted about the
+  // geometric normal ng (pdf cos / pi, nonzero wherever the BSDF reflects), traced to the sky
+  // and MIS-weighted against BSDF sampling, whose misses are weighted the other way (Veach 1997,
+  // eq. 9.13). A room lit through its windows gets direct sky light at every vertex, not only
+  // where a BSDF sample happens to escape.
+  template <typename ToLocal>
+  Vec3f SampleEnvironment(const Bsdf& bsdf, Vec3f x, Vec3f ng, const ToLocal& to_local, Vec3f env,
+                          float u, float v, uint64_t* rays) const {
+    const float z = std::sqrt(MaxF(0.0f, 1.0f - u));
+    if (!(z > 0.0f)) return {};
+    const float r = std::sqrt(u);
+    float sin_phi, cos_phi;
+    SinCos2Pi(v, &sin_phi, &cos_phi);
+    Vec3f t, b;
+    Basis(ng, &t, &b);
+    const Vec3f wi = t * (r * cos_phi) + b * (r * sin_phi) + ng * z;
+    float bsdf_pdf;
+    const Vec3f wi_local = to_local(wi);
+    const Vec3f f = bsdf.Eval(wi_local, &bsdf_pdf);
+    if (scenes::MaxComponent(f) <= 0.0f) return {};
+    ++*rays;
+    if (caster_.Occluded(x, wi, 0.0f, kInf)) return {};
+    const float env_pdf = z * kInvPi;
+    return f * env * (wi_local.z * PowerHeuristic(env_pdf, bsdf_pdf) / env_pdf);
   }
 
   const scenes::Scene& scene_;

@@ -111,8 +111,9 @@ class PixelSampler {
   struct Seeds {
     uint32_t s0, s1, s2;
   };
-  // Pairs whose scrambling seeds are hashed once per pixel (the pixel jitter and 9 bounces).
-  static constexpr uint32_t kCachedPairs = 40;
+  // Pairs whose scrambling seeds are hashed once per pixel (the pixel jitter and 9 bounces of
+  // 5 pairs).
+  static constexpr uint32_t kCachedPairs = 46;
 
   Seeds Lookup(uint32_t pair) const { return pair < kCachedPairs ? seeds_[pair] : PairSeeds(pair); }
   // x = ReverseBits(shuffled index) = LK(ReverseBits(index), s0).
