@@ -1,5 +1,6 @@
 // Unidirectional path tracer (Kajiya 1986; Veach thesis 1997): next-event estimation to
-// emissive triangles and punctual lights combined with BSDF sampling by the power heuristic
+// emissive triangles and punctual lights, and (with a nonzero environment) a cosine-weighted
+// shadow ray to the sky, each combined with BSDF sampling by the power heuristic
 // (Veach eq. 9.13, beta = 2), Russian roulette after a few bounces (Arvo & Kirk 1990) with
 // survival probability min(0.95, sqrt(max component of the path throughput)). Every
 // pixel's samples come from its own scrambled Sobol sequence (renderer/sampler.h), so the image
