@@ -2,11 +2,11 @@
 add_executable(codedvo main.cc bank_flags.cc flag_checks.cc flag_names.cc psf_command.cc code_command.cc
   example_command.cc
   eval_command.cc eval_inputs.cc plot_command.cc table_command.cc
-  scene_command.cc render_command.cc)
+  scene_command.cc render_command.cc odometry_command.cc)
 target_include_directories(codedvo PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(codedvo PRIVATE codedvo_core codedvo_optics codedvo_evaluator CLI11::CLI11)
-# Renderer and scenes (render, scene).
-target_link_libraries(codedvo PRIVATE codedvo_scenes codedvo_renderer)
+# Renderer and scenes (render, scene); odometry (odometry).
+target_link_libraries(codedvo PRIVATE codedvo_scenes codedvo_renderer codedvo_odometry)
 codedvo_warnings(codedvo)
 # codedvo_golden: regenerates tests/golden/ (make golden) and prints what changed.
 add_executable(codedvo_golden golden_main.cc)

@@ -39,4 +39,7 @@ void AddSceneCommand(CLI::App& app, const CommandContext& context);
 // codedvo render: path-trace a scene along a trajectory into a sequence folder (renderer).
 void AddRenderCommand(CLI::App& app, const CommandContext& context);
 
+// codedvo odometry: RGB-D visual odometry of a sequence into a TUM trajectory (odometry).
+void AddOdometryCommand(CLI::App& app, const CommandContext& context);
+
 }  // namespace codedvo::apps

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   codedvo::apps::AddPlotCommand(app, context);
   codedvo::apps::AddSceneCommand(app, context);
   codedvo::apps::AddRenderCommand(app, context);
+  codedvo::apps::AddOdometryCommand(app, context);
   codedvo::apps::AddTypeChecks(&app);
   // Exit status: 0 success (and --help, --version), 2 a bad command line, 1 bad data or a
   // failed stage. Every error is one line on stderr.

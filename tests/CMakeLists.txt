@@ -39,6 +39,8 @@ codedvo_test(test_renderer SOURCES renderer/renderer_test.cc renderer/sequence_t
   renderer/shading_normal_test.cc renderer/environment_light_test.cc
   DEPS codedvo_renderer)
 add_dependencies(test_renderer codedvo)
+codedvo_test(test_odometry SOURCES odometry/odometry_test.cc DEPS codedvo_odometry)
+
 # Every bad-input class through the codedvo binary: one line, the prefix, the exit status
 # (README "Bad input and exit status").
 codedvo_test(test_bad_input SOURCES apps/bad_input_test.cc

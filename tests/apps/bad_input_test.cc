@@ -286,6 +286,52 @@ std::vector<BadInput> GltfRows() {
   };
 }
 
+// A one-frame sequence folder (codedvo example, 64 x 48) at d / name, changed by edit.
+std::function<void(const fs::path&)> OdometrySeq(const std::string& name,
+                                                 const std::function<void(const fs::path&)>& edit) {
+  return [name, edit](const fs::path& d) {
+    const std::string cmd = std::string(CODEDVO_CLI) + " example --width 64 --height 48 --out '" +
+                            (d / name).string() + "' > /dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    edit(d / name);
+  };
+}
+
+std::vector<BadInput> OdometryRows() {
+  const auto odometry = [](const std::string& seq, const std::string& more = "") {
+    return "odometry --quiet --seq " + seq + " --out " + seq + "-traj.txt " + more;
+  };
+  const auto both_depths = [](const fs::path& seq, const Image& depth) {
+    WriteImage(seq / "depth/000000.exr", depth);
+    WriteImage(seq / "depth/000000.png", depth, {16});
+  };
+  return {
+      {"odometry: a frame without depth", odometry("odo1"),
+       OdometrySeq("odo1",
+                   [](const fs::path& s) {
+                     fs::remove(s / "depth/000000.exr");
+                     fs::remove(s / "depth/000000.png");
+                   }),
+       1, "000000", "odo1-traj.txt"},
+      {"odometry: depth and RGB sizes differ", odometry("odo2"),
+       OdometrySeq("odo2", [&](const fs::path& s) { both_depths(s, Image(32, 24, 1, 1.0f)); }), 1,
+       "depth is 32x24 but its colour image", "odo2-traj.txt"},
+      {"odometry: all depth invalid", odometry("odo3"),
+       OdometrySeq("odo3", [&](const fs::path& s) { both_depths(s, Image(64, 48, 1, 0.0f)); }), 1,
+       "no valid depth pixel", "odo3-traj.txt"},
+      {"odometry: an RGB folder with no frames", odometry("odo4", "--rgb empty"),
+       OdometrySeq("odo4",
+                   [](const fs::path& s) { fs::create_directories(s.parent_path() / "empty"); }),
+       1, "empty: no frame 000000", "odo4-traj.txt"},
+      {"odometry: unknown config key", odometry("odo5", "--config odo5.json"),
+       OdometrySeq("odo5",
+                   [](const fs::path& s) {
+                     WriteBytes(s.parent_path() / "odo5.json", "{\"dense\": {\"bogus\": 1}}");
+                   }),
+       1, "unknown key 'dense.bogus'", "odo5-traj.txt"},
+  };
+}
+
 struct CliRun {
   int status = -1;
   std::string out, err;
@@ -306,7 +352,7 @@ TEST(BadInput, EveryClassGivesOneLineAndItsExitStatus) {
   testing::TempDir dir;
   WriteCommonInputs(dir.path());
   std::vector<BadInput> rows;
-  for (const auto& part : {UsageRows(), FileRows(), OutputRows(), GltfRows()})
+  for (const auto& part : {UsageRows(), FileRows(), OutputRows(), GltfRows(), OdometryRows()})
     rows.insert(rows.end(), part.begin(), part.end());
   EXPECT_GE(rows.size(), 35u);
   for (const BadInput& row : rows) {

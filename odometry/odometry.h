@@ -1,0 +1,97 @@
+// RGB-D visual odometry over a list of frames (colour + metric depth), camera-to-world poses out.
+//
+// Backend "dense": frame-to-frame direct RGB-D alignment with OpenCV contrib's rgbd module
+// (cv::rgbd::RgbdOdometry: Steinbruecker, Sturm, Cremers, "Real-Time Visual Odometry from Dense
+// RGB-D Images", ICCV workshops 2011; ICPOdometry: point-to-plane ICP as in KinectFusion,
+// Newcombe et al. 2011; RgbdICPOdometry: both terms). Frame k's pose is
+//   world_from_cam_k = world_from_cam_{k-1} (cam_k_from_cam_{k-1})^-1,
+// starting from the identity (or the first ground-truth pose, if given). Where alignment fails
+// the tracker counts a loss and keeps the constant-velocity prediction, so the trajectory has one
+// pose per frame. OpenCV stays inside the .cc files.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "core/enum_names.h"
+#include "core/image.h"
+#include "core/option_table.h"
+#include "core/trajectory.h"
+#include "odometry/unsharp_mask.h"
+
+namespace codedvo::odometry {
+
+// Pinhole intrinsics of the frames, pixels (x right, y down, principal point in pixel units
+// with (0, 0) the centre of the top-left pixel).
+struct Intrinsics {
+  int width = 0, height = 0;
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  // Throws naming the field unless the size is positive and fx, fy > 0, cx, cy finite.
+  void Check() const;
+};
+
+enum class DenseMethod { kRgbd, kIcp, kRgbdIcp };
+inline constexpr EnumEntry<DenseMethod> kDenseMethodNames[] = {
+    {DenseMethod::kRgbd, "rgbd"}, {DenseMethod::kIcp, "icp"}, {DenseMethod::kRgbdIcp, "rgbd_icp"}};
+
+struct DenseOptions {
+  DenseMethod method = DenseMethod::kRgbdIcp;  // Photometric, geometric (ICP) or both.
+  double min_depth_m = 0.1;                    // Depth below this is not used, metres.
+  double max_depth_m = 10.0;                   // Depth above this is not used, metres.
+  double max_depth_diff_m = 0.07;  // Correspondences further apart in depth are dropped.
+  double max_points_part = 0.07;   // Share of the pixels used per pyramid level.
+  double max_translation_m = 0.3;  // A frame-to-frame motion above this is a loss.
+  double max_rotation_deg = 20.0;  // A frame-to-frame rotation above this is a loss.
+
+  // Throws naming the field for a bad value.
+  void Check() const;
+  static OptionTable<DenseOptions> Table();
+};
+
+enum class Backend { kDense };
+inline constexpr EnumEntry<Backend> kBackendNames[] = {{Backend::kDense, "dense"}};
+
+struct OdometryOptions {
+  Backend backend = Backend::kDense;      // Tracking method.
+  UnsharpOptions unsharp;                 // Applied to the colour before tracking.
+  double depth_outlier_deviation = 0.05;  // Depth this far (relative) from its 5x5 median is
+                                          // replaced by it (odometry/depth_filter.h); 0: off.
+  DenseOptions dense;                     // The dense backend's parameters.
+  int threads = 0;                        // OpenCV worker threads; 0: all cores.
+
+  void Check() const;
+  static OptionTable<OdometryOptions> Table();
+};
+
+// One input frame: files and timestamp.
+struct FrameFiles {
+  double timestamp_s = 0.0;
+  std::filesystem::path rgb;    // 8/16-bit sRGB colour (or grey) image.
+  std::filesystem::path depth;  // Metric depth (core/depth_io.h formats); 0 = invalid.
+  double depth_scale = 5000.0;  // Integer PNG depth codes per metre.
+};
+
+struct OdometryResult {
+  Trajectory trajectory;  // One camera-to-world pose per frame, in input order.
+  int frames = 0;
+  int tracked = 0;       // Frames whose alignment to the previous one succeeded (the first counts).
+  int losses = 0;        // Frames where alignment failed (prediction kept).
+  double seconds = 0.0;  // Wall time, reading and preprocessing included.
+};
+
+// Tracks frames in order (each depth map filtered by RejectDepthOutliers first). world_from_first
+// is the first frame's pose. progress(done, tracked) is called after each frame (may be empty).
+// Throws codedvo::Error naming the file for a missing or unreadable frame, a depth map whose size
+// differs from its colour image or from the intrinsics, a depth map with no valid pixel, NaN or
+// negative depth.
+OdometryResult RunOdometry(
+    const std::vector<FrameFiles>& frames, const Intrinsics& intrinsics,
+    const OdometryOptions& options,
+    const Eigen::Isometry3d& world_from_first = Eigen::Isometry3d::Identity(),
+    const std::function<void(int, int)>& progress = {});
+
+}  // namespace codedvo::odometry
