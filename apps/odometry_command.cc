@@ -1,6 +1,8 @@
 // codedvo odometry: tracks a sequence (our sequence folders, TUM RGB-D, ICL-NUIM, CodedVO) with
 // the built-in RGB-D odometry (odometry/odometry.h) and writes a TUM trajectory plus its run
 // record (the same name with .json).
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -143,8 +145,15 @@ void RunOdometryCommand(const OdometryFlags& f, const CommandContext& context) {
   if (f.rgb == "coded" && !f.quiet)
     std::fprintf(stderr, "odometry: coded images from %s\n", d.coded_folder.string().c_str());
   ProgressBar bar("odometry", static_cast<int>(frames.size()), !f.quiet && StderrIsTerminal());
+  const auto start = std::chrono::steady_clock::now();
   const odometry::OdometryResult r = odometry::RunOdometry(
-      frames, k, options, Eigen::Isometry3d::Identity(), [&bar](int, int) { bar.Advance(); });
+      frames, k, options, Eigen::Isometry3d::Identity(), [&](int done, int tracked) {
+        char status[64];
+        std::snprintf(status, sizeof(status), "%.1f fps, %.1f %% tracked",
+                      done / std::max(SecondsSince(start), 1e-9), 100.0 * tracked / done);
+        bar.SetStatus(status);
+        bar.Advance();
+      });
   if (!f.out.parent_path().empty()) fs::create_directories(f.out.parent_path());
   Trajectory trajectory = r.trajectory;
   trajectory.source = f.out.string();

@@ -36,15 +36,20 @@ void ProgressBar::Advance(int count) {
   }
 }
 
+void ProgressBar::SetStatus(std::string status) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  status_ = std::move(status);
+}
+
 void ProgressBar::Draw(bool final) {
   constexpr int kWidth = 30;
   const double fraction = total_ > 0 ? static_cast<double>(done_) / total_ : 1.0;
   const int filled = static_cast<int>(fraction * kWidth);
   const double elapsed_s = SecondsSince(start_);
   const double eta_s = done_ > 0 ? elapsed_s / done_ * (total_ - done_) : 0.0;
-  std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d  %.1fs elapsed, ETA %.1fs", label_.c_str(), filled,
+  std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d  %.1fs elapsed, ETA %.1fs%s%s", label_.c_str(), filled,
                "##############################", kWidth - filled, "", done_, total_, elapsed_s,
-               eta_s);
+               eta_s, status_.empty() ? "" : "  ", status_.c_str());
   if (final) std::fprintf(stderr, "\n");
   std::fflush(stderr);
 }

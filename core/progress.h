@@ -18,6 +18,8 @@ class ProgressBar {
 
   // Marks count more items done and redraws at most a few times per second.
   void Advance(int count = 1);
+  // Text drawn after the counts from now on (e.g. "12.3 fps, 100 % tracked").
+  void SetStatus(std::string status);
 
  private:
   void Draw(bool final);
@@ -26,6 +28,7 @@ class ProgressBar {
   int total_;
   bool enabled_;
   int done_ = 0;
+  std::string status_;
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_draw_;
   std::mutex mutex_;
