@@ -13,7 +13,9 @@
 //   F_D90 = 0.5 + 2 roughness cos_d^2, F_L = (1 - cos_i)^5, F_V = (1 - cos_o)^5 (retro-reflection,
 //   no (1 - F) on the diffuse), F_p = F0 + (1 - F0) (F_eta(cos_d) - F_eta(1)) / (1 - F_eta(1)) with
 //   F_eta the exact dielectric Fresnel of eta = 1.5 (Walter et al. 2007, eq. 22): Cycles'
-//   interpolated principled Fresnel, eta = 2 / (1 - sqrt(0.08 specular)) - 1.
+//   interpolated principled Fresnel, eta = 2 / (1 - sqrt(0.08 specular)) - 1. Where the shading
+//   normal was normal-mapped or bent (renderer/shading_normal.h), the diffuse term is multiplied by
+//   Cycles' bump shadowing term (BumpShadowing below).
 // All vectors are in a local frame with the shading normal along +z.
 #pragma once
 
@@ -78,7 +80,10 @@ struct SurfacePoint {
   float roughness = 1.0f;  // Perceptual roughness (Burley's F_D90), sqrt(alpha).
   MaterialModel model = MaterialModel::kGltf;
   const GgxAlbedoTable* albedo_table = nullptr;  // gltf: energy compensation; null: none.
-  bool diffuse_only = false;  // Pure Lambert with albedo base_color (validation renders).
+  bool diffuse_only = false;    // Pure Lambert with albedo base_color (validation renders).
+  bool bump_shadowing = false;  // blender: the shading normal was mapped or bent, so the
+  Vec3f shadowing_normal;       // diffuse term gets BumpShadowing of this interpolated normal
+                                // (local frame).
 
   // Probability of sampling the specular lobe.
   float SpecularProbability() const { return diffuse_only ? 0.0f : 0.1f + 0.9f * metallic; }
@@ -114,6 +119,22 @@ inline Vec3f Schlick(Vec3f f0, float cos_d) {
   const float c2 = c * c;
   const float m = c2 * c2 * c;
   return f0 + (Vec3f{1, 1, 1} - f0) * m;
+}
+
+// The bump shadowing term of a diffuse lobe whose normal N = +z was mapped or bent away from the
+// interpolated normal n_s (local frame), for light direction wi (Chiang, Li, Burley, "Taming
+// the Shadow Terminator", SIGGRAPH 2019 talks; Cycles' bump_shadowing_term, which Cycles 3.4
+// applies to every diffuse closure, so the blender model does too):
+//   g = (n_s . wi) / ((N . wi)(n_s . N)),  G = 1 for g >= 1, -g^3 + g^2 + g on [0, 1), 0 below.
+// It darkens light arriving where the mapped normal faces it but the surface does not.
+inline float BumpShadowing(Vec3f n_s, Vec3f wi) {
+  const float den = wi.z * n_s.z;
+  if (!(den > 0.0f)) return 0.0f;
+  const float g = (n_s.x * wi.x + n_s.y * wi.y + n_s.z * wi.z) / den;
+  if (g >= 1.0f) return 1.0f;
+  if (g < 0.0f) return 0.0f;
+  const float g2 = g * g;
+  return -g2 * g + g2 + g;
 }
 
 // Samples a GGX visible normal for view wo (Heitz 2018, listing 1).
@@ -170,7 +191,8 @@ class Bsdf {
     if (s_.model == MaterialModel::kBlender) {
       const float fl = Pow5(1.0f - wi.z), fv = Pow5(1.0f - wo_.z);
       const float fd90 = 0.5f + 2.0f * s_.roughness * cos_d * cos_d;
-      const float burley = (1.0f + (fd90 - 1.0f) * fl) * (1.0f + (fd90 - 1.0f) * fv);
+      float burley = (1.0f + (fd90 - 1.0f) * fl) * (1.0f + (fd90 - 1.0f) * fv);
+      if (s_.bump_shadowing) burley *= BumpShadowing(s_.shadowing_normal, wi);
       return PrincipledFresnel(f0_, cos_d) * specular + diffuse_ * burley;
     }
     const Vec3f F = Schlick(f0_, cos_d);

@@ -177,6 +177,7 @@ class Integrator {
       Vec3f ns = Normalize(scene_.normals[tri.v[0]] * b0 + scene_.normals[tri.v[1]] * hit.b1 +
                            scene_.normals[tri.v[2]] * hit.b2);
       if (Dot(ns, ns) < 0.5f) ns = ng;
+      const Vec3f smooth = Dot(ns, ng) < 0.0f ? -ns : ns;  // Interpolated, before map and bend.
       if (m.normal_texture.Valid() && !scene_.tangents.empty())
         ns = NormalMapped(tri, b0, hit.b1, hit.b2, ns, m, uv);
       if (Dot(ns, ng) < 0.0f) ns = -ns;
@@ -202,6 +203,11 @@ class Integrator {
       sp.model = opt_.material_model;
       sp.albedo_table = albedo_table_;
       sp.diffuse_only = opt_.diffuse_only;
+      // Cycles' bump shadowing of diffuse lobes where the normal was mapped or bent (bsdf.h).
+      if (opt_.material_model == MaterialModel::kBlender && Dot(smooth, ns) < 0.99999f) {
+        sp.shadowing_normal = to_local(smooth);
+        sp.bump_shadowing = true;
+      }
       if (bounce == 0) {
         first->normal = ns;
         if (!(scenes::MaxComponent(m.emission) > 0.0f)) first->albedo = sp.base_color;

@@ -185,6 +185,33 @@ TEST(Bsdf, BlenderModelIsPrincipledV1) {
   }
 }
 
+// Cycles' bump shadowing term for an interpolated normal tilted 30 degrees from the mapped one:
+// g = (n_s . wi) / (wi.z n_s.z), G = -g^3 + g^2 + g below 1. Hand values: wi = +z gives g = 1;
+// wi = (-0.5, 0, 0.866) gives g = 0.5 / 0.75 = 2/3, G = 0.81481; wi at 60 degrees the other way,
+// where the surface does not face it, gives 0.
+TEST(Bsdf, BumpShadowingTermHandValues) {
+  const Vec3f n_s = {0.5f, 0.0f, 0.8660254f};
+  EXPECT_FLOAT_EQ(BumpShadowing(n_s, {0, 0, 1}), 1.0f);
+  EXPECT_NEAR(BumpShadowing(n_s, {-0.5f, 0, 0.8660254f}), 0.814815f, 1e-5f);
+  EXPECT_NEAR(BumpShadowing(n_s, {-0.8660254f, 0, 0.5f}), 0.0f, 1e-6f);
+  EXPECT_FLOAT_EQ(BumpShadowing(n_s, {0.8660254f, 0, 0.5f}), 1.0f);  // g > 1: no shadowing.
+}
+
+// The blender model scales its diffuse term (only) by the bump shadowing term.
+TEST(Bsdf, BlenderDiffuseGetsTheBumpShadowingTerm) {
+  SurfacePoint sp = White(1.0f, 0.0f, MaterialModel::kBlender);
+  const Vec3f wo = {0, 0, 1}, wi = scenes::Normalize({-0.5f, 0, 0.8660254f});
+  float pdf;
+  const Vec3f plain = Bsdf(sp, wo).Eval(wi, &pdf);
+  sp.bump_shadowing = true;
+  sp.shadowing_normal = {0.5f, 0.0f, 0.8660254f};
+  const Vec3f shadowed = Bsdf(sp, wo).Eval(wi, &pdf);
+  sp.base_color = {0, 0, 0};  // The specular term alone (F0 = 0.04 whatever the base colour).
+  const Vec3f specular = Bsdf(sp, wo).Eval(wi, &pdf);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(shadowed[c] - specular[c], 0.814815f * (plain[c] - specular[c]), 1e-5f);
+}
+
 // Issue 10's measurement: "white" (Blender's default base colour, 0.8) at roughness 1 reflects
 // 0.78 per bounce under the glTF specification's BRDF and 0.87 in Blender's Principled v1.
 TEST(Bsdf, WhiteRoughDielectricAlbedoOfBothModels) {
