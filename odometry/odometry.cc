@@ -87,36 +87,32 @@ Frame ReadFrame(const FrameFiles& files, const Intrinsics& k, const OdometryOpti
   return f;
 }
 
+// The three OpenCV odometries share the motion limits but not a base class that sets them.
+template <typename T>
+cv::Ptr<cv::rgbd::Odometry> WithMotionLimits(cv::Ptr<T> odometry, const DenseOptions& o) {
+  odometry->setMaxTranslation(o.max_translation_m);
+  odometry->setMaxRotation(o.max_rotation_deg);
+  return odometry;
+}
+
 cv::Ptr<cv::rgbd::Odometry> MakeDense(const Intrinsics& k, const DenseOptions& o) {
   const cv::Mat camera = (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
-  cv::Ptr<cv::rgbd::Odometry> odometry;
   switch (o.method) {
-    case DenseMethod::kRgbd: {
-      auto r = cv::rgbd::RgbdOdometry::create(camera, o.min_depth_m, o.max_depth_m,
-                                              o.max_depth_diff_m, {}, {}, o.max_points_part);
-      r->setMaxTranslation(o.max_translation_m);
-      r->setMaxRotation(o.max_rotation_deg);
-      odometry = r;
+    case DenseMethod::kRgbd:
+      return WithMotionLimits(
+          cv::rgbd::RgbdOdometry::create(camera, o.min_depth_m, o.max_depth_m, o.max_depth_diff_m,
+                                         {}, {}, o.max_points_part),
+          o);
+    case DenseMethod::kIcp:
+      return WithMotionLimits(cv::rgbd::ICPOdometry::create(camera, o.min_depth_m, o.max_depth_m,
+                                                            o.max_depth_diff_m, o.max_points_part),
+                              o);
+    case DenseMethod::kRgbdIcp:
       break;
-    }
-    case DenseMethod::kIcp: {
-      auto r = cv::rgbd::ICPOdometry::create(camera, o.min_depth_m, o.max_depth_m,
-                                             o.max_depth_diff_m, o.max_points_part);
-      r->setMaxTranslation(o.max_translation_m);
-      r->setMaxRotation(o.max_rotation_deg);
-      odometry = r;
-      break;
-    }
-    case DenseMethod::kRgbdIcp: {
-      auto r = cv::rgbd::RgbdICPOdometry::create(camera, o.min_depth_m, o.max_depth_m,
-                                                 o.max_depth_diff_m, o.max_points_part);
-      r->setMaxTranslation(o.max_translation_m);
-      r->setMaxRotation(o.max_rotation_deg);
-      odometry = r;
-      break;
-    }
   }
-  return odometry;
+  return WithMotionLimits(cv::rgbd::RgbdICPOdometry::create(camera, o.min_depth_m, o.max_depth_m,
+                                                            o.max_depth_diff_m, o.max_points_part),
+                          o);
 }
 
 // Sets OpenCV's worker thread count for the guard's lifetime (it is process-wide state).
