@@ -23,9 +23,12 @@ add_library(codedvo_opencv INTERFACE IMPORTED)
 target_include_directories(codedvo_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(codedvo_opencv INTERFACE ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
 # OpenCV contrib's rgbd module (libopencv-contrib-dev) for the odometry's dense backend.
+# features2d (ORB, FAST) for its feature backend.
 find_library(OPENCV_RGBD_LIBRARY opencv_rgbd REQUIRED)
+find_library(OPENCV_FEATURES2D_LIBRARY opencv_features2d REQUIRED)
 add_library(codedvo_opencv_rgbd INTERFACE IMPORTED)
-target_link_libraries(codedvo_opencv_rgbd INTERFACE ${OPENCV_RGBD_LIBRARY} codedvo_opencv)
+target_link_libraries(codedvo_opencv_rgbd INTERFACE ${OPENCV_RGBD_LIBRARY}
+  ${OPENCV_FEATURES2D_LIBRARY} codedvo_opencv)
 # Renderer and scenes: tinygltf (glTF loader), meshoptimizer (EXT_meshopt_compression) and
 # Embree 3 (ray tracing); Debian ships CMake configs for all three.
 find_package(TinyGLTF CONFIG REQUIRED)

@@ -21,18 +21,10 @@
 #include "core/image.h"
 #include "core/option_table.h"
 #include "core/trajectory.h"
+#include "odometry/intrinsics.h"
 #include "odometry/unsharp_mask.h"
 
 namespace codedvo::odometry {
-
-// Pinhole intrinsics of the frames, pixels (x right, y down, principal point in pixel units
-// with (0, 0) the centre of the top-left pixel).
-struct Intrinsics {
-  int width = 0, height = 0;
-  double fx = 0, fy = 0, cx = 0, cy = 0;
-  // Throws naming the field unless the size is positive and fx, fy > 0, cx, cy finite.
-  void Check() const;
-};
 
 enum class DenseMethod { kRgbd, kIcp, kRgbdIcp };
 inline constexpr EnumEntry<DenseMethod> kDenseMethodNames[] = {

@@ -1,0 +1,2 @@
+// Stub; see bundle_adjuster.h.
+#include "odometry/bundle_adjuster.h"

@@ -1,0 +1,2 @@
+// Stub; see orb_features.h.
+#include "odometry/orb_features.h"

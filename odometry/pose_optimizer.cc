@@ -1,0 +1,2 @@
+// Stub; see pose_optimizer.h.
+#include "odometry/pose_optimizer.h"
