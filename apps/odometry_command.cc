@@ -178,7 +178,7 @@ void RunOdometryCommand(const OdometryFlags& f, const CommandContext& context) {
                   {"tracked", r.tracked},
                   {"tracked_fraction", static_cast<double>(r.tracked) / r.frames},
                   {"losses", r.losses},
-                  {"keyframes", r.frames},
+                  {"keyframes", r.keyframes},
                   {"seconds", r.seconds},
                   {"fps", fps}};
   WriteRunRecord(RecordPathFor(f.out), context.command_line, record);

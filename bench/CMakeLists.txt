@@ -19,6 +19,12 @@ configure_file(bench_denoise.py.in ${CMAKE_BINARY_DIR}/bin/bench_denoise @ONLY
 configure_file(bench_fidelity.py.in ${CMAKE_BINARY_DIR}/bin/bench_fidelity @ONLY
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ
   WORLD_EXECUTE)
+# bench_odometry: codedvo odometry (our backends, 1 and 2 threads) vs the ORB-SLAM2 and Open3D
+# peers on rendered diningroom and corridor sequences, AiF and coded RGB with gt depth (ATE, RPE,
+# tracked fraction, fps; a script, see bench_odometry.py.in and open3d_odometry.py).
+configure_file(bench_odometry.py.in ${CMAKE_BINARY_DIR}/bin/bench_odometry @ONLY
+  FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ
+  WORLD_EXECUTE)
 # bench_render: codedvo render vs Blender Cycles (renderer; a script, see bench/bench_render.sh.in).
 configure_file(bench_render.sh.in ${CMAKE_BINARY_DIR}/bin/bench_render @ONLY
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ

@@ -19,4 +19,9 @@ namespace codedvo::odometry {
 // radius >= 1; max_relative_deviation > 0. Throws codedvo::Error for a bad argument.
 Image RejectDepthOutliers(const Image& depth_m, double max_relative_deviation, int radius = 2);
 
+// RejectDepthOutliers(depth_m, ...).At(x, y) without filtering the rest of the map (the orb
+// backend needs the depth at its keypoints only). Throws as it, or for a pixel outside the map.
+float RepairedDepthAt(const Image& depth_m, int x, int y, double max_relative_deviation,
+                      int radius = 2);
+
 }  // namespace codedvo::odometry

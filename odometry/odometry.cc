@@ -4,86 +4,37 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
+#include <limits>
 
 #include <opencv2/core.hpp>
 #include <opencv2/rgbd.hpp>
 
-#include "core/depth_io.h"
 #include "core/error.h"
-#include "core/image_io.h"
 #include "core/progress.h"
-#include "odometry/depth_filter.h"
+#include "odometry/frame_reader.h"
+#include "odometry/orb_tracker.h"
 
 namespace codedvo::odometry {
 namespace {
-
-// Grey 8-bit image (luma of the sRGB codes, Rec. 601 weights as cv::cvtColor) after the unsharp
-// mask. The 8-bit quantisation is what RgbdOdometry expects.
-cv::Mat GreyImage(const Image& colour, const UnsharpOptions& unsharp) {
-  Image rgb = colour;
-  if (rgb.channels == 1) {
-    rgb = Image(colour.width, colour.height, 3);
-    for (size_t p = 0; p < colour.PixelCount(); ++p)
-      for (int c = 0; c < 3; ++c)
-        rgb.pixels[3 * p + c] = colour.pixels[p];
-  }
-  if (unsharp.enabled) rgb = UnsharpMask(rgb, unsharp);
-  cv::Mat grey(rgb.height, rgb.width, CV_8UC1);
-  for (int y = 0; y < rgb.height; ++y)
-    for (int x = 0; x < rgb.width; ++x) {
-      const float* v = &rgb.pixels[(static_cast<size_t>(y) * rgb.width + x) * 3];
-      const double luma = 0.299 * v[0] + 0.587 * v[1] + 0.114 * v[2];
-      grey.at<uint8_t>(y, x) =
-          static_cast<uint8_t>(std::clamp(std::lround(255.0 * luma), 0L, 255L));
-    }
-  return grey;
-}
 
 struct Frame {
   cv::Mat grey;   // CV_8UC1.
   cv::Mat depth;  // CV_32FC1 metres, NaN where invalid (RgbdOdometry's convention).
 };
 
+// The 8-bit quantisation of the grey image is what RgbdOdometry expects.
 Frame ReadFrame(const FrameFiles& files, const Intrinsics& k, const OdometryOptions& options) {
-  const Image colour = ReadImage(files.rgb);
-  Ensure(colour.channels == 1 || colour.channels == 3 || colour.channels == 4,
-         files.rgb.string() + ": expected a grey or RGB image, got " +
-             std::to_string(colour.channels) + " channels");
-  Image rgb = colour;
-  if (colour.channels == 4) {  // Drop alpha.
-    rgb = Image(colour.width, colour.height, 3);
-    for (size_t p = 0; p < colour.PixelCount(); ++p)
-      for (int c = 0; c < 3; ++c)
-        rgb.pixels[3 * p + c] = colour.pixels[4 * p + c];
-  }
-  Ensure(rgb.width == k.width && rgb.height == k.height,
-         files.rgb.string() + ": image is " + SizeText(rgb.width, rgb.height) +
-             " but the intrinsics are for " + SizeText(k.width, k.height));
-  Image depth = ReadDepth(files.depth, files.depth_scale);
-  Ensure(depth.SameSize(rgb), files.depth.string() + ": depth is " +
-                                  SizeText(depth.width, depth.height) + " but its colour image " +
-                                  files.rgb.string() + " is " + SizeText(rgb.width, rgb.height));
-  size_t valid = 0;
-  for (int y = 0; y < depth.height; ++y)
-    for (int x = 0; x < depth.width; ++x) {
-      const float z = depth.At(x, y);
-      if (std::isnan(z) || z < 0.0f)  // The message is built only here: it costs a printf.
-        throw Error(files.depth.string() + ": depth at (" + std::to_string(x) + ", " +
-                    std::to_string(y) + ") is " + std::to_string(z) + " (NaN or negative)");
-      if (!std::isfinite(z)) depth.At(x, y) = 0.0f;  // +inf: no return, as 0.
-      valid += z > 0.0f && std::isfinite(z);
-    }
-  Ensure(valid > 0, files.depth.string() + ": no valid depth pixel (all zero)");
-  if (options.depth_outlier_deviation > 0)
-    depth = RejectDepthOutliers(depth, options.depth_outlier_deviation);
+  TrackingInput input = ReadTrackingInput(files, k, options, true);
   Frame f;
-  f.grey = GreyImage(rgb, options.unsharp);
-  f.depth = cv::Mat(depth.height, depth.width, CV_32FC1);
-  for (int y = 0; y < depth.height; ++y)
-    for (int x = 0; x < depth.width; ++x) {
-      const float z = depth.At(x, y);
-      f.depth.at<float>(y, x) = z > 0.0f ? z : std::numeric_limits<float>::quiet_NaN();
-    }
+  f.grey = cv::Mat(input.grey.height, input.grey.width, CV_8UC1);
+  std::copy(input.grey.pixels.begin(), input.grey.pixels.end(), f.grey.data);
+  f.depth = cv::Mat(input.depth_m.height, input.depth_m.width, CV_32FC1);
+  float* depth = f.depth.ptr<float>();
+  for (size_t p = 0; p < input.depth_m.PixelCount(); ++p) {
+    const float z = input.depth_m.pixels[p];
+    depth[p] = z > 0.0f ? z : std::numeric_limits<float>::quiet_NaN();
+  }
   return f;
 }
 
@@ -181,8 +132,49 @@ OptionTable<DenseOptions> DenseOptions::Table() {
   return t;
 }
 
+void OrbBackendOptions::Check() const {
+  features.Check();
+  Ensure(std::isfinite(th_depth_m) && th_depth_m > 0, "orb: th_depth_m must be positive");
+  Ensure(std::isfinite(virtual_baseline_m) && virtual_baseline_m > 0,
+         "orb: virtual_baseline_m must be positive");
+  Ensure(std::isfinite(motion_window_px) && motion_window_px > 0,
+         "orb: motion_window_px must be positive");
+  Ensure(std::isfinite(local_window_px) && local_window_px > 0,
+         "orb: local_window_px must be positive");
+  Ensure(min_motion_matches >= 3, "orb: min_motion_matches must be >= 3");
+  Ensure(min_local_map_inliers >= 3, "orb: min_local_map_inliers must be >= 3");
+  Ensure(max_frames_between_keyframes >= 1, "orb: max_frames_between_keyframes must be >= 1");
+  Ensure(max_local_keyframes >= 1, "orb: max_local_keyframes must be >= 1");
+}
+
+OptionTable<OrbBackendOptions> OrbBackendOptions::Table() {
+  using O = OrbBackendOptions;
+  OptionTable<O> t;
+  t.Include(
+      OrbOptions::Table(), [](O& o) -> OrbOptions& { return o.features; }, "");
+  t.Add("th_depth_m", &O::th_depth_m, "Close/far keypoint depth split (ThDepth), metres",
+        {"th-depth-m"});
+  t.Add("virtual_baseline_m", &O::virtual_baseline_m,
+        "Virtual stereo baseline of the depth residual, metres", {"virtual-baseline-m"});
+  t.Add("motion_window_px", &O::motion_window_px,
+        "Search radius of motion-model matching, pixels at level 0");
+  t.Add("local_window_px", &O::local_window_px, "Search radius factor of local-map matching");
+  t.Add("min_motion_matches", &O::min_motion_matches,
+        "Motion-model matches below which the reference keyframe is matched instead");
+  t.Add("min_local_map_inliers", &O::min_local_map_inliers,
+        "Local-map inliers below which tracking is lost");
+  t.Add("max_frames_between_keyframes", &O::max_frames_between_keyframes,
+        "Largest gap between keyframes, frames");
+  t.Add("max_local_keyframes", &O::max_local_keyframes,
+        "Covisible keyframes adjusted with each new keyframe");
+  t.Add("local_bundle_adjustment", &O::local_bundle_adjustment,
+        "Refine the local keyframes and points at each keyframe");
+  return t;
+}
+
 void OdometryOptions::Check() const {
   unsharp.Check();
+  orb.Check();
   dense.Check();
   Ensure(threads >= 0 && threads <= 1024, "odometry: threads must be in [0, 1024]");
   Ensure(std::isfinite(depth_outlier_deviation) && depth_outlier_deviation >= 0,
@@ -194,24 +186,23 @@ OptionTable<OdometryOptions> OdometryOptions::Table() {
   OptionTable<O> t;
   t.AddEnum(
       "backend", [](O& o) -> Backend& { return o.backend; }, kBackendNames,
-      "Tracking backend: dense (OpenCV rgbd, frame to frame)");
+      "Tracking backend: orb (ORB-SLAM2-style features and local map) or dense (OpenCV rgbd, "
+      "frame to frame)");
   t.Include(
       UnsharpOptions::Table(), [](O& o) -> UnsharpOptions& { return o.unsharp; }, "unsharp.");
+  t.Include(
+      OrbBackendOptions::Table(), [](O& o) -> OrbBackendOptions& { return o.orb; }, "orb.");
   t.Include(
       DenseOptions::Table(), [](O& o) -> DenseOptions& { return o.dense; }, "dense.");
   t.Add("threads", &O::threads, "Worker threads (0: all cores)");
   return t;
 }
 
-OdometryResult RunOdometry(const std::vector<FrameFiles>& frames, const Intrinsics& intrinsics,
-                           const OdometryOptions& options,
-                           const Eigen::Isometry3d& world_from_first,
-                           const std::function<void(int, int)>& progress) {
-  options.Check();
-  intrinsics.Check();
-  Ensure(!frames.empty(), "odometry: no frames to track");
-  const auto start = std::chrono::steady_clock::now();
-  const CvThreads threads(options.threads);
+namespace {
+
+OdometryResult RunDense(const std::vector<FrameFiles>& frames, const Intrinsics& intrinsics,
+                        const OdometryOptions& options, const Eigen::Isometry3d& world_from_first,
+                        const std::function<void(int, int)>& progress) {
   OdometryResult result;
   const cv::Ptr<cv::rgbd::Odometry> odometry = MakeDense(intrinsics, options.dense);
   Eigen::Isometry3d world_from_cam = world_from_first;
@@ -238,6 +229,69 @@ OdometryResult RunOdometry(const std::vector<FrameFiles>& frames, const Intrinsi
     previous = std::move(current);
     if (progress) progress(static_cast<int>(i) + 1, result.tracked);
   }
+  return result;
+}
+
+// A frame read and its features extracted, ready for the tracker.
+struct OrbInput {
+  OrbFeatures features;
+  Image depth_m;
+};
+
+OrbInput PrepareOrbInput(const FrameFiles& files, const Intrinsics& k,
+                         const OdometryOptions& options) {
+  TrackingInput input = ReadTrackingInput(files, k, options, false);
+  return {ExtractOrb(input.grey, options.orb.features), std::move(input.depth_m)};
+}
+
+// With two or more threads the next frame is prepared on a second thread while the tracker
+// works: the same computation in the same order, so the trajectory does not change.
+OdometryResult RunOrb(const std::vector<FrameFiles>& frames, const Intrinsics& intrinsics,
+                      const OdometryOptions& options, const Eigen::Isometry3d& world_from_first,
+                      const std::function<void(int, int)>& progress) {
+  OdometryResult result;
+  OrbTracker tracker(intrinsics, options.orb, options.depth_outlier_deviation, world_from_first);
+  const bool pipelined = options.threads != 1;
+  std::future<OrbInput> next;
+  auto prepare = [&](size_t i) {
+    return std::async(pipelined ? std::launch::async : std::launch::deferred, PrepareOrbInput,
+                      std::cref(frames[i]), std::cref(intrinsics), std::cref(options));
+  };
+  next = prepare(0);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    OrbInput input = next.get();
+    if (i + 1 < frames.size()) next = prepare(i + 1);
+    const bool ok = tracker.Track(std::move(input.features), input.depth_m);
+    result.tracked += ok;
+    result.losses += !ok;
+    if (progress) progress(static_cast<int>(i) + 1, result.tracked);
+  }
+  const std::vector<Eigen::Isometry3d> poses = tracker.WorldFromCams();
+  for (size_t i = 0; i < frames.size(); ++i)
+    result.trajectory.poses.push_back(MakeStampedPose(frames[i].timestamp_s, poses[i]));
+  result.keyframes = tracker.KeyFrames();
+  return result;
+}
+
+}  // namespace
+
+OdometryResult RunOdometry(const std::vector<FrameFiles>& frames, const Intrinsics& intrinsics,
+                           const OdometryOptions& options,
+                           const Eigen::Isometry3d& world_from_first,
+                           const std::function<void(int, int)>& progress) {
+  options.Check();
+  intrinsics.Check();
+  Ensure(!frames.empty(), "odometry: no frames to track");
+  const auto start = std::chrono::steady_clock::now();
+  // orb: one of the threads prepares the next frame. OpenCV reads 0 as "no threading", -1 as
+  // its default (all cores).
+  int cv_threads = options.threads;
+  if (options.backend == Backend::kOrb && cv_threads > 1) --cv_threads;
+  const CvThreads threads(cv_threads == 0 ? -1 : cv_threads);
+  OdometryResult result =
+      options.backend == Backend::kOrb
+          ? RunOrb(frames, intrinsics, options, world_from_first, progress)
+          : RunDense(frames, intrinsics, options, world_from_first, progress);
   result.frames = static_cast<int>(frames.size());
   result.seconds = SecondsSince(start);
   return result;

@@ -1,5 +1,8 @@
 // RGB-D visual odometry over a list of frames (colour + metric depth), camera-to-world poses out.
 //
+// Backend "orb" (the default): feature-based tracking and local mapping in the manner of
+// ORB-SLAM2's RGB-D mode without loop closing (odometry/orb_tracker.h).
+//
 // Backend "dense": frame-to-frame direct RGB-D alignment with OpenCV contrib's rgbd module
 // (cv::rgbd::RgbdOdometry: Steinbruecker, Sturm, Cremers, "Real-Time Visual Odometry from Dense
 // RGB-D Images", ICCV workshops 2011; ICPOdometry: point-to-plane ICP as in KinectFusion,
@@ -22,6 +25,7 @@
 #include "core/option_table.h"
 #include "core/trajectory.h"
 #include "odometry/intrinsics.h"
+#include "odometry/orb_backend_options.h"
 #include "odometry/unsharp_mask.h"
 
 namespace codedvo::odometry {
@@ -44,16 +48,19 @@ struct DenseOptions {
   static OptionTable<DenseOptions> Table();
 };
 
-enum class Backend { kDense };
-inline constexpr EnumEntry<Backend> kBackendNames[] = {{Backend::kDense, "dense"}};
+enum class Backend { kOrb, kDense };
+inline constexpr EnumEntry<Backend> kBackendNames[] = {{Backend::kOrb, "orb"},
+                                                       {Backend::kDense, "dense"}};
 
 struct OdometryOptions {
-  Backend backend = Backend::kDense;      // Tracking method.
+  Backend backend = Backend::kOrb;        // Tracking method.
   UnsharpOptions unsharp;                 // Applied to the colour before tracking.
   double depth_outlier_deviation = 0.05;  // Depth this far (relative) from its 5x5 median is
                                           // replaced by it (odometry/depth_filter.h); 0: off.
+  OrbBackendOptions orb;                  // The orb backend's parameters.
   DenseOptions dense;                     // The dense backend's parameters.
-  int threads = 0;                        // OpenCV worker threads; 0: all cores.
+  int threads = 0;  // Worker threads; 0: all cores. orb: with 2 or more, the next frame is read
+                    // and its features extracted while this one is tracked.
 
   void Check() const;
   static OptionTable<OdometryOptions> Table();
@@ -70,8 +77,9 @@ struct FrameFiles {
 struct OdometryResult {
   Trajectory trajectory;  // One camera-to-world pose per frame, in input order.
   int frames = 0;
-  int tracked = 0;       // Frames whose alignment to the previous one succeeded (the first counts).
-  int losses = 0;        // Frames where alignment failed (prediction kept).
+  int tracked = 0;    // Frames tracked (the first counts).
+  int losses = 0;     // Frames where tracking failed (prediction kept; orb: the map restarts).
+  int keyframes = 0;  // orb: keyframes made (0 for dense).
   double seconds = 0.0;  // Wall time, reading and preprocessing included.
 };
 

@@ -1,8 +1,17 @@
 // Unsharp masking of CIELAB L*; see unsharp_mask.h.
+//
+// Speed: the colour conversions dominate, so they run in float, with the sRGB decode from a
+// table when the value is an 8-bit code (PNG frames) and the encode from an interpolated table
+// (error < 2e-5, a hundredth of an 8-bit step). Only L* changes, and a* = 500 (f(X) - f(Y)),
+// b* = 200 (f(Y) - f(Z)) do not, so the sharpened f(X), f(Y), f(Z) are the input's shifted by
+// the same dL / 116: no cube root on the way back.
 #include "odometry/unsharp_mask.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "core/error.h"
@@ -11,76 +20,136 @@
 namespace codedvo::odometry {
 namespace {
 
-// sRGB primaries, D65 white (IEC 61966-2-1): linear RGB -> XYZ and back.
+// sRGB primaries, D65 white (IEC 61966-2-1): linear RGB -> XYZ and back, the XYZ rows scaled by
+// the white (X / Xn, Y / Yn, Z / Zn) so that f() applies directly.
+constexpr double kWhite[3] = {0.95047, 1.0, 1.08883};  // D65, Y = 1.
 constexpr double kRgbToXyz[3][3] = {{0.4124564, 0.3575761, 0.1804375},
                                     {0.2126729, 0.7151522, 0.0721750},
                                     {0.0193339, 0.1191920, 0.9503041}};
 constexpr double kXyzToRgb[3][3] = {{3.2404542, -1.5371385, -0.4985314},
                                     {-0.9692660, 1.8760108, 0.0415560},
                                     {0.0556434, -0.2040259, 1.0572252}};
-constexpr double kWhite[3] = {0.95047, 1.0, 1.08883};                  // D65, Y = 1.
 constexpr double kEpsilon = 216.0 / 24389.0, kKappa = 24389.0 / 27.0;  // CIE 15:2004.
 
-double LabF(double t) {
-  return t > kEpsilon ? std::cbrt(t) : (kKappa * t + 16.0) / 116.0;
-}
-double LabFInverse(double f) {
-  const double t = f * f * f;
-  return t > kEpsilon ? t : (116.0 * f - 16.0) / kKappa;
+// Cube root of t > 0 without libm's cbrtf (a third of the mask's time): an exponent-third
+// first guess from the float's bits (within 6 %), then two Halley steps
+// y <- y (y^3 + 2t) / (2y^3 + t), each cubing the relative error (to float rounding).
+float FastCbrt(float t) {
+  uint32_t bits;
+  std::memcpy(&bits, &t, sizeof(bits));
+  bits = bits / 3 + 709921077u;  // (127 - 127 / 3) << 23, tuned: the classic cbrt seed.
+  float y;
+  std::memcpy(&y, &bits, sizeof(y));
+  for (int i = 0; i < 2; ++i) {
+    const float y3 = y * y * y;
+    y *= (y3 + 2.0f * t) / (2.0f * y3 + t);
+  }
+  return y;
 }
 
-struct Lab {
-  double l, a, b;
+float LabF(float t) {
+  return t > static_cast<float>(kEpsilon) ? FastCbrt(t)
+                                          : (static_cast<float>(kKappa) * t + 16.0f) / 116.0f;
+}
+float LabFInverse(float f) {
+  const float t = f * f * f;
+  return t > static_cast<float>(kEpsilon) ? t : (116.0f * f - 16.0f) / static_cast<float>(kKappa);
+}
+
+// sRGB decode: a table for the 256 8-bit codes, the formula otherwise.
+class SrgbDecoder {
+ public:
+  SrgbDecoder() {
+    for (int c = 0; c < 256; ++c)
+      table_[c] = SrgbToLinear(c / 255.0f);
+  }
+  float operator()(float v) const {
+    v = std::clamp(v, 0.0f, 1.0f);
+    const int code = static_cast<int>(v * 255.0f + 0.5f);
+    return code / 255.0f == v ? table_[code] : SrgbToLinear(v);
+  }
+
+ private:
+  std::array<float, 256> table_;
 };
 
-Lab ToLab(const float* srgb) {
-  double lin[3], xyz[3];
+// sRGB encode of [0, 1] by linear interpolation in a 4097-entry table (the linear segment
+// below 0.0031308 is exact).
+class SrgbEncoder {
+ public:
+  SrgbEncoder() {
+    for (int i = 0; i <= kSize; ++i)
+      table_[i] = LinearToSrgb(static_cast<float>(i) / kSize);
+  }
+  float operator()(float v) const {
+    v = std::clamp(v, 0.0f, 1.0f);
+    if (v <= 0.0031308f) return 12.92f * v;
+    const float x = v * kSize;
+    const int i = std::min(static_cast<int>(x), kSize - 1);
+    return table_[i] + (x - i) * (table_[i + 1] - table_[i]);
+  }
+
+ private:
+  static constexpr int kSize = 4096;
+  std::array<float, kSize + 1> table_;
+};
+
+struct LabF3 {
+  float fx, fy, fz;  // f(X / Xn), f(Y / Yn), f(Z / Zn); L* = 116 fy - 16.
+};
+
+LabF3 ToLabF(const float* srgb, const SrgbDecoder& decode) {
+  float lin[3], f[3];
   for (int c = 0; c < 3; ++c)
-    lin[c] = SrgbToLinear(std::clamp(srgb[c], 0.0f, 1.0f));
+    lin[c] = decode(srgb[c]);
   for (int r = 0; r < 3; ++r)
-    xyz[r] = (kRgbToXyz[r][0] * lin[0] + kRgbToXyz[r][1] * lin[1] + kRgbToXyz[r][2] * lin[2]) /
-             kWhite[r];
-  const double fx = LabF(xyz[0]), fy = LabF(xyz[1]), fz = LabF(xyz[2]);
-  return {116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)};
+    f[r] = LabF(static_cast<float>((kRgbToXyz[r][0] * lin[0] + kRgbToXyz[r][1] * lin[1] +
+                                    kRgbToXyz[r][2] * lin[2]) /
+                                   kWhite[r]));
+  return {f[0], f[1], f[2]};
 }
 
-void FromLab(const Lab& lab, float* srgb) {
-  const double fy = (lab.l + 16.0) / 116.0;
-  const double xyz[3] = {LabFInverse(fy + lab.a / 500.0) * kWhite[0], LabFInverse(fy) * kWhite[1],
-                         LabFInverse(fy - lab.b / 200.0) * kWhite[2]};
-  for (int r = 0; r < 3; ++r) {
-    const double lin =
-        kXyzToRgb[r][0] * xyz[0] + kXyzToRgb[r][1] * xyz[1] + kXyzToRgb[r][2] * xyz[2];
-    srgb[r] = LinearToSrgb(static_cast<float>(std::clamp(lin, 0.0, 1.0)));
-  }
+void FromLabF(const LabF3& f, const SrgbEncoder& encode, float* srgb) {
+  const float xyz[3] = {LabFInverse(f.fx) * static_cast<float>(kWhite[0]), LabFInverse(f.fy),
+                        LabFInverse(f.fz) * static_cast<float>(kWhite[2])};
+  for (int r = 0; r < 3; ++r)
+    srgb[r] = encode(static_cast<float>(kXyzToRgb[r][0] * xyz[0] + kXyzToRgb[r][1] * xyz[1] +
+                                        kXyzToRgb[r][2] * xyz[2]));
 }
 
 // fspecial('gaussian', 2 ceil(2 sigma) + 1, sigma) is the outer product of this kernel.
-std::vector<double> GaussianKernel(double sigma) {
+std::vector<float> GaussianKernel(double sigma) {
   const int half = static_cast<int>(std::ceil(2.0 * sigma));
   std::vector<double> k(2 * half + 1);
   double sum = 0.0;
   for (int i = -half; i <= half; ++i)
     sum += k[i + half] = std::exp(-0.5 * i * i / (sigma * sigma));
-  for (double& v : k)
-    v /= sum;
-  return k;
+  std::vector<float> normalised(k.size());
+  for (size_t i = 0; i < k.size(); ++i)
+    normalised[i] = static_cast<float>(k[i] / sum);
+  return normalised;
 }
 
-// One separable pass along x (step 1) or y (step width) with replicated borders.
-std::vector<double> Blur1D(const std::vector<double>& in, int width, int height,
-                           const std::vector<double>& k, bool along_x) {
+// One separable pass along x or y with replicated borders; the interior runs without clamps.
+std::vector<float> Blur1D(const std::vector<float>& in, int width, int height,
+                          const std::vector<float>& k, bool along_x) {
   const int half = static_cast<int>(k.size() / 2);
-  std::vector<double> out(in.size());
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      double s = 0.0;
-      for (int i = -half; i <= half; ++i) {
-        const int xs = along_x ? std::clamp(x + i, 0, width - 1) : x;
-        const int ys = along_x ? y : std::clamp(y + i, 0, height - 1);
-        s += k[i + half] * in[static_cast<size_t>(ys) * width + xs];
+  const int n = along_x ? width : height, lines = along_x ? height : width;
+  const size_t step = along_x ? 1 : width;
+  std::vector<float> out(in.size());
+  for (int line = 0; line < lines; ++line) {
+    const size_t base = along_x ? static_cast<size_t>(line) * width : line;
+    for (int x = 0; x < n; ++x) {
+      float s = 0.0f;
+      if (x >= half && x < n - half) {
+        const float* src = &in[base + (x - half) * step];
+        for (size_t i = 0; i < k.size(); ++i)
+          s += k[i] * src[i * step];
+      } else {
+        for (int i = -half; i <= half; ++i)
+          s += k[i + half] * in[base + std::clamp(x + i, 0, n - 1) * step];
       }
-      out[static_cast<size_t>(y) * width + x] = s;
+      out[base + x * step] = s;
     }
   }
   return out;
@@ -104,9 +173,14 @@ OptionTable<UnsharpOptions> UnsharpOptions::Table() {
   return t;
 }
 
+// In double, from the definitions: the reference the fast path is tested against.
 double SrgbToLightness(double r, double g, double b) {
-  const float c[3] = {static_cast<float>(r), static_cast<float>(g), static_cast<float>(b)};
-  return ToLab(c).l;
+  const double c[3] = {r, g, b};
+  double y = 0.0;
+  for (int i = 0; i < 3; ++i)
+    y += kRgbToXyz[1][i] * SrgbToLinear(static_cast<float>(std::clamp(c[i], 0.0, 1.0)));
+  const double f = y > kEpsilon ? std::cbrt(y) : (kKappa * y + 16.0) / 116.0;
+  return 116.0 * f - 16.0;
 }
 
 Image UnsharpMask(const Image& srgb, const UnsharpOptions& options) {
@@ -114,20 +188,25 @@ Image UnsharpMask(const Image& srgb, const UnsharpOptions& options) {
   Ensure(srgb.channels == 3, "unsharp: expected a 3-channel sRGB image, got " +
                                  std::to_string(srgb.channels) + " channels");
   const size_t n = srgb.PixelCount();
-  std::vector<Lab> lab(n);
-  std::vector<double> lightness(n);
+  const SrgbDecoder decode;
+  std::vector<LabF3> lab(n);
+  std::vector<float> lightness(n);
   for (size_t p = 0; p < n; ++p) {
-    lab[p] = ToLab(&srgb.pixels[3 * p]);
-    lightness[p] = lab[p].l;
+    lab[p] = ToLabF(&srgb.pixels[3 * p], decode);
+    lightness[p] = 116.0f * lab[p].fy - 16.0f;
   }
-  const std::vector<double> k = GaussianKernel(options.radius);
-  const std::vector<double> blurred = Blur1D(Blur1D(lightness, srgb.width, srgb.height, k, true),
-                                             srgb.width, srgb.height, k, false);
+  const std::vector<float> k = GaussianKernel(options.radius);
+  const std::vector<float> blurred = Blur1D(Blur1D(lightness, srgb.width, srgb.height, k, true),
+                                            srgb.width, srgb.height, k, false);
+  const SrgbEncoder encode;
+  const float amount = static_cast<float>(options.amount);
   Image out(srgb.width, srgb.height, 3);
   for (size_t p = 0; p < n; ++p) {
-    Lab sharp = lab[p];
-    sharp.l = std::clamp(lightness[p] + options.amount * (lightness[p] - blurred[p]), 0.0, 100.0);
-    FromLab(sharp, &out.pixels[3 * p]);
+    const float sharp =
+        std::clamp(lightness[p] + amount * (lightness[p] - blurred[p]), 0.0f, 100.0f);
+    const float shift = (sharp - lightness[p]) / 116.0f;
+    FromLabF({lab[p].fx + shift, lab[p].fy + shift, lab[p].fz + shift}, encode,
+             &out.pixels[3 * p]);
   }
   return out;
 }

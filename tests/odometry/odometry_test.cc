@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <random>
 
+#include <unistd.h>
+
 #include "core/depth_io.h"
 #include "core/error.h"
 #include "core/image_io.h"
@@ -59,8 +61,19 @@ double MaxRotationErrorDeg(const OdometryResult& r, const std::vector<Eigen::Iso
 
 OdometryOptions Options(DenseMethod method) {
   OdometryOptions o;
+  o.backend = Backend::kDense;
   o.dense.method = method;
   o.threads = 1;
+  return o;
+}
+
+// The orb backend runs at 640x480: at 160x120 its coarse levels are smaller than ORB's
+// 31-pixel patch, and at 320x240 FAST corners of the smooth room texture are too coarse to
+// localise a pose within 1 cm.
+OdometryOptions OrbOptionsFor(int threads) {
+  OdometryOptions o;
+  o.backend = Backend::kOrb;
+  o.threads = threads;
   return o;
 }
 
@@ -127,6 +140,104 @@ TEST_F(OdometryTest, SameInputAndThreadsGiveTheSameTrajectoryBytes) {
     const std::string b = FormatTumTrajectory(RunOdometry(frames, SmallIntrinsics(), o).trajectory);
     EXPECT_EQ(a, b) << threads << " threads";
   }
+}
+
+// The orb backend's tests share one 640x480 walk through the room (rendering it is most of
+// their time); a test that changes frames works on a copy.
+class OrbOdometryTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("codedvo-orb-walk-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    gt_ = WalkPoses(0.02, 0.8);
+    frames_ = WriteRoomSequence(dir_ / "walk", gt_, Camera());
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static Intrinsics Camera() { return testing::RoomIntrinsics(640); }
+
+  // The walk copied to a folder of its own, for a test to change.
+  std::vector<FrameFiles> CopyOfWalk() const {
+    const fs::path copy = temp_.path() / "walk";
+    fs::copy(dir_ / "walk", copy, fs::copy_options::recursive);
+    std::vector<FrameFiles> frames = frames_;
+    for (FrameFiles& f : frames) {
+      f.rgb = copy / "rgb" / f.rgb.filename();
+      f.depth = copy / "depth" / f.depth.filename();
+    }
+    return frames;
+  }
+
+  static inline fs::path dir_;
+  static inline std::vector<Eigen::Isometry3d> gt_;
+  static inline std::vector<FrameFiles> frames_;
+  codedvo::testing::TempDir temp_;
+};
+
+// The orb backend with ground-truth depth: every frame tracked, within 1 cm and 0.5 degrees of
+// the truth at every frame (not just on average), on unsharp-masked frames as the CLI runs it.
+TEST_F(OrbOdometryTest, KnownMotionWithGroundTruthDepthIsWithinOneCentimetre) {
+  const OdometryResult r = RunOdometry(frames_, Camera(), OrbOptionsFor(1), gt_[0]);
+  EXPECT_EQ(r.frames, 20);
+  EXPECT_EQ(r.tracked, 20);
+  EXPECT_EQ(r.losses, 0);
+  EXPECT_GE(r.keyframes, 2);
+  EXPECT_LT(MaxTranslationError(r, gt_), 0.01);
+  EXPECT_LT(MaxRotationErrorDeg(r, gt_), 0.5);
+}
+
+TEST_F(OrbOdometryTest, PureRotationIsTrackedWithinHalfADegree) {
+  std::vector<Eigen::Isometry3d> gt;
+  for (int i = 0; i < 20; ++i) {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.linear() = Eigen::AngleAxisd(1.5 * i * kDegree, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    gt.push_back(t);
+  }
+  const auto frames = WriteRoomSequence(temp_.path(), gt, Camera());
+  const OdometryResult r = RunOdometry(frames, Camera(), OrbOptionsFor(1));
+  EXPECT_EQ(r.tracked, 20);
+  EXPECT_LT(MaxRotationErrorDeg(r, gt), 0.5);
+  EXPECT_LT(MaxTranslationError(r, gt), 0.01);  // It must not turn the rotation into a walk.
+}
+
+TEST_F(OrbOdometryTest, TwentyPercentDepthOutliersDoNotBreakTracking) {
+  const std::vector<FrameFiles> frames = CopyOfWalk();
+  std::mt19937 rng(5);
+  for (const FrameFiles& f : frames) {
+    Image depth = ReadDepth(f.depth, 1.0);
+    for (float& z : depth.pixels)
+      if (std::uniform_real_distribution<float>(0, 1)(rng) < 0.2f)
+        z = std::uniform_real_distribution<float>(0.2f, 8.0f)(rng);
+    WriteDepth(f.depth, depth, 1.0);
+  }
+  OdometryOptions o = OrbOptionsFor(1);
+  o.depth_outlier_deviation = 0;  // The tracker's own robustness, not the depth filter's.
+  const OdometryResult r = RunOdometry(frames, Camera(), o, gt_[0]);
+  EXPECT_EQ(r.tracked, 20);
+  EXPECT_EQ(r.losses, 0);
+  EXPECT_LT(MaxTranslationError(r, gt_), 0.02);
+}
+
+// One and two threads (the next frame prepared in parallel) give the same bytes, run after run.
+TEST_F(OrbOdometryTest, TrajectoryBytesDoNotDependOnThreads) {
+  const Intrinsics k = Camera();
+  const std::string one = FormatTumTrajectory(RunOdometry(frames_, k, OrbOptionsFor(1)).trajectory);
+  EXPECT_EQ(one, FormatTumTrajectory(RunOdometry(frames_, k, OrbOptionsFor(1)).trajectory));
+  EXPECT_EQ(one, FormatTumTrajectory(RunOdometry(frames_, k, OrbOptionsFor(2)).trajectory));
+}
+
+// A blank grey frame (no features) loses tracking: the loss is counted, that frame keeps the
+// constant-velocity pose, and the map restarts from the next frame's depth, so the trajectory
+// goes on close to the truth.
+TEST_F(OrbOdometryTest, LossIsCountedAndTrackingRestarts) {
+  const std::vector<FrameFiles> frames = CopyOfWalk();
+  WriteImage(frames[10].rgb, Image(Camera().width, Camera().height, 3, 0.5f));
+  const OdometryResult r = RunOdometry(frames, Camera(), OrbOptionsFor(1), gt_[0]);
+  EXPECT_EQ(r.frames, 20);
+  EXPECT_GE(r.losses, 1);
+  EXPECT_LE(r.losses, 2);
+  EXPECT_EQ(r.tracked + r.losses, 20);
+  EXPECT_LT(MaxTranslationError(r, gt_), 0.03);
+  EXPECT_LT(MaxRotationErrorDeg(r, gt_), 1.0);
 }
 
 // Each bad input is one Error whose message names the file and the problem.
@@ -199,6 +310,12 @@ TEST(DepthFilter, RepairsOutliersAndKeepsEdges) {
   EXPECT_LT(sum / (64 * 48 - 1), 0.002);
   EXPECT_EQ(changed_inliers, 0);
   EXPECT_EQ(fixed.At(5, 5), 0.0f);
+  // The per-pixel form (the orb backend's) agrees everywhere, borders included.
+  int disagree = 0;
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x)
+      disagree += RepairedDepthAt(noisy, x, y, 0.05) != fixed.At(x, y);
+  EXPECT_EQ(disagree, 0);
 }
 
 TEST(UnsharpMask, LightnessOfKnownColours) {

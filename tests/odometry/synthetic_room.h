@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -77,27 +78,38 @@ inline double CastRoom(const Eigen::Isometry3d& world_from_cam, const Eigen::Vec
   return t;
 }
 
-// Colour: the mean of 4 x 4 sub-pixel samples (a camera's pixel integrates; point samples of the
-// texture would alias from frame to frame), rounded to 8 bits like the PNGs the odometry reads.
-// Depth: the pixel centre's planar z (d_cam has z = 1, so z is the distance parameter).
+// Row y of the frame. Colour: the mean of 4 x 4 sub-pixel samples (a camera's pixel integrates;
+// point samples of the texture would alias from frame to frame), rounded to 8 bits like the
+// PNGs the odometry reads. Depth: the pixel centre's planar z (d_cam has z = 1, so z is the
+// distance parameter).
+inline void RenderRoomRow(const Eigen::Isometry3d& world_from_cam, const Intrinsics& k, int y,
+                          RoomFrame* f) {
+  for (int x = 0; x < k.width; ++x) {
+    double grey = 0, sum = 0;
+    for (int sy = 0; sy < 4; ++sy)
+      for (int sx = 0; sx < 4; ++sx) {
+        const Eigen::Vector3d d((x - 0.375 + 0.25 * sx - k.cx) / k.fx,
+                                (y - 0.375 + 0.25 * sy - k.cy) / k.fy, 1.0);
+        CastRoom(world_from_cam, d, &grey);
+        sum += grey;
+      }
+    const Eigen::Vector3d centre((x - k.cx) / k.fx, (y - k.cy) / k.fy, 1.0);
+    f->depth_m.At(x, y) = static_cast<float>(CastRoom(world_from_cam, centre, &grey));
+    const float code = static_cast<float>(std::round(sum / 16 * 255.0) / 255.0);
+    for (int c = 0; c < 3; ++c)
+      f->srgb.At(x, y, c) = code;
+  }
+}
+
+// Rows are split over two threads; each pixel is computed alone, so the bytes do not change.
 inline RoomFrame RenderRoom(const Eigen::Isometry3d& world_from_cam, const Intrinsics& k) {
   RoomFrame f{Image(k.width, k.height, 3), Image(k.width, k.height, 1)};
-  for (int y = 0; y < k.height; ++y)
-    for (int x = 0; x < k.width; ++x) {
-      double grey = 0, sum = 0;
-      for (int sy = 0; sy < 4; ++sy)
-        for (int sx = 0; sx < 4; ++sx) {
-          const Eigen::Vector3d d((x - 0.375 + 0.25 * sx - k.cx) / k.fx,
-                                  (y - 0.375 + 0.25 * sy - k.cy) / k.fy, 1.0);
-          CastRoom(world_from_cam, d, &grey);
-          sum += grey;
-        }
-      const Eigen::Vector3d centre((x - k.cx) / k.fx, (y - k.cy) / k.fy, 1.0);
-      f.depth_m.At(x, y) = static_cast<float>(CastRoom(world_from_cam, centre, &grey));
-      const float code = static_cast<float>(std::round(sum / 16 * 255.0) / 255.0);
-      for (int c = 0; c < 3; ++c)
-        f.srgb.At(x, y, c) = code;
-    }
+  auto rows = [&](int first, int step) {
+    for (int y = first; y < k.height; y += step) RenderRoomRow(world_from_cam, k, y, &f);
+  };
+  std::thread other(rows, 1, 2);
+  rows(0, 2);
+  other.join();
   return f;
 }
 
@@ -122,14 +134,17 @@ inline std::vector<FrameFiles> WriteRoomSequence(const std::filesystem::path& di
   return files;
 }
 
-inline Intrinsics SmallIntrinsics() {
+// A 4:3 camera with a 67 degree horizontal field of view, `width` pixels wide.
+inline Intrinsics RoomIntrinsics(int width) {
   Intrinsics k;
-  k.width = 160;
-  k.height = 120;
-  k.fx = k.fy = 120.0;
+  k.width = width;
+  k.height = width * 3 / 4;
+  k.fx = k.fy = 0.75 * width;
   k.cx = (k.width - 1) / 2.0;
   k.cy = (k.height - 1) / 2.0;
   return k;
 }
+
+inline Intrinsics SmallIntrinsics() { return RoomIntrinsics(160); }
 
 }  // namespace codedvo::odometry::testing

@@ -1,0 +1,173 @@
+// Keyframe insertion and local mapping of the ORB backend (ORB-SLAM2's CreateNewKeyFrame and
+// LocalMapping: point culling, neighbour fusion, local bundle adjustment), run inline after
+// the tracking of the frame that made the keyframe; see orb_tracker.h.
+#include <algorithm>
+#include <set>
+#include <utility>
+#include <cstdlib>
+
+#include "odometry/bundle_adjuster.h"
+#include "odometry/orb_tracker.h"
+
+namespace codedvo::odometry {
+namespace {
+
+constexpr int kMinPointsPerKeyFrame = 100;  // Points from depth made beyond ThDepth at least.
+
+}  // namespace
+
+int OrbTracker::AddPointFromDepth(int kf, int keypoint) {
+  const KeyFrame& keyframe = map_.keyframes[kf];
+  const OrbKeypoint& kp = keyframe.features.orb.keypoints[keypoint];
+  MapPoint point;
+  point.position = keyframe.cam_from_world.inverse() *
+                   k_.BackProject(kp.x, kp.y, keyframe.features.depth_m[keypoint]);
+  point.first_keyframe = kf;
+  const int p = static_cast<int>(map_.points.size());
+  map_.points.push_back(std::move(point));
+  map_.AddObservation(p, kf, keypoint);
+  map_.UpdatePoint(p);
+  return p;
+}
+
+// The frame becomes a keyframe; its close keypoints without a map point get one from their
+// depth, the closest first, and at least kMinPointsPerKeyFrame of them (ORB-SLAM2's RGB-D
+// CreateNewKeyFrame). Then local mapping runs on it. Returns the keyframe's index.
+int OrbTracker::CreateKeyFrame(TrackFrame* frame) {
+  KeyFrame kf;
+  kf.frame = frame->index;
+  kf.cam_from_world = frame->cam_from_world;
+  kf.features = frame->features;
+  kf.points.assign(kf.features.Size(), kNoPoint);
+  const int id = static_cast<int>(map_.keyframes.size());
+  map_.keyframes.push_back(std::move(kf));
+  // Matched points (outliers too: bundle adjustment decides about them, as ORB-SLAM2).
+  for (int i = 0; i < frame->features.Size(); ++i)
+    if (map_.Usable(frame->points[i])) map_.AddObservation(frame->points[i], id, i);
+  std::vector<std::pair<float, int>> by_depth;
+  for (int i = 0; i < frame->features.Size(); ++i)
+    if (frame->features.depth_m[i] > 0.0f) by_depth.emplace_back(frame->features.depth_m[i], i);
+  std::sort(by_depth.begin(), by_depth.end());
+  int made = 0;
+  for (const auto& [z, i] : by_depth) {
+    if (map_.keyframes[id].points[i] == kNoPoint) {
+      frame->points[i] = AddPointFromDepth(id, i);
+      frame->outliers[i] = 0;
+      recent_points_.push_back(frame->points[i]);
+    }
+    ++made;
+    if (z > options_.th_depth_m && made > kMinPointsPerKeyFrame) break;
+  }
+  reference_kf_ = id;
+  last_kf_frame_ = frame->index;
+  ProcessNewKeyFrame(id);
+  return id;
+}
+
+void OrbTracker::ProcessNewKeyFrame(int kf) {
+  for (int p : map_.keyframes[kf].points)
+    if (map_.Usable(p)) map_.UpdatePoint(p);
+  map_.UpdateConnections(kf);
+  CullRecentPoints(kf);
+  if (!std::getenv("CODEDVO_ORB_NOFUSE")) FuseWithNeighbours(kf);
+  if (options_.local_bundle_adjustment) LocalBundleAdjustment(kf);
+}
+
+// Recent points found in under a quarter of the frames that should have seen them, or seen
+// by at most one keyframe with depth two keyframes later, are removed; after three keyframes
+// a point is no longer recent (ORB-SLAM2's MapPointCulling).
+void OrbTracker::CullRecentPoints(int kf) {
+  std::vector<int> kept;
+  for (int p : recent_points_) {
+    MapPoint& point = map_.points[p];
+    if (point.bad) continue;
+    const int age = kf - point.first_keyframe;
+    if (point.found < 0.25 * point.visible || (age >= 2 && point.observation_weight <= 3)) {
+      map_.SetBad(p);
+    } else if (age < 3) {
+      kept.push_back(p);
+    }
+  }
+  recent_points_ = std::move(kept);
+}
+
+// Fuses kf's points into its neighbours (10 best, and their 5 best) and theirs into kf
+// (ORB-SLAM2's SearchInNeighbors), then refreshes kf's points and links.
+void OrbTracker::FuseWithNeighbours(int kf) {
+  std::vector<int> targets;
+  std::set<int> seen = {kf};
+  for (int n : map_.BestCovisibles(kf, 10))
+    if (seen.insert(n).second) targets.push_back(n);
+  const size_t first_ring = targets.size();
+  for (size_t j = 0; j < first_ring; ++j)
+    for (int n : map_.BestCovisibles(targets[j], 5))
+      if (seen.insert(n).second) targets.push_back(n);
+  for (int t : targets) {
+    std::vector<int> points;
+    for (int p : map_.keyframes[kf].points)
+      if (map_.Usable(p)) points.push_back(p);
+    FuseIntoKeyFrame(t, points, k_, bf_, &map_);
+  }
+  std::vector<int> candidates;
+  std::set<int> added;
+  for (int t : targets)
+    for (int p : map_.keyframes[t].points)
+      if (map_.Usable(p) && added.insert(p).second) candidates.push_back(p);
+  FuseIntoKeyFrame(kf, candidates, k_, bf_, &map_);
+  for (int p : map_.keyframes[kf].points)
+    if (map_.Usable(p)) map_.UpdatePoint(p);
+  map_.UpdateConnections(kf);
+}
+
+// Bundle adjustment of kf and its covisible keyframes (at most max_local_keyframes) over the
+// points they see, the other keyframes that see those points held fixed, and the first
+// keyframe since the last restart always held (it anchors the map). Outlier observations are
+// erased (ORB-SLAM2's LocalBundleAdjustment).
+void OrbTracker::LocalBundleAdjustment(int kf) {
+  std::vector<int> local = {kf};
+  for (int n : map_.BestCovisibles(kf, options_.max_local_keyframes))
+    local.push_back(n);
+  if (local.size() < 2) return;
+  std::map<int, int> camera_of;  // Keyframe -> camera index in the problem.
+  BundleProblem problem;
+  for (int k : local) {
+    camera_of[k] = static_cast<int>(problem.cam_from_world.size());
+    problem.cam_from_world.push_back(map_.keyframes[k].cam_from_world);
+    problem.fixed.push_back(k == first_kf_);
+  }
+  std::vector<int> points;
+  std::set<int> in_problem;
+  for (int k : local)
+    for (int p : map_.keyframes[k].points)
+      if (map_.Usable(p) && in_problem.insert(p).second) points.push_back(p);
+  std::vector<std::pair<int, int>> observed;  // (point, keyframe) per observation.
+  for (size_t j = 0; j < points.size(); ++j) {
+    problem.point_in_world.push_back(map_.points[points[j]].position);
+    for (const auto& [k, keypoint] : map_.points[points[j]].observations) {
+      if (!camera_of.count(k)) {
+        camera_of[k] = static_cast<int>(problem.cam_from_world.size());
+        problem.cam_from_world.push_back(map_.keyframes[k].cam_from_world);
+        problem.fixed.push_back(1);
+      }
+      const FrameFeatures& f = map_.keyframes[k].features;
+      const OrbKeypoint& kp = f.orb.keypoints[keypoint];
+      const double s = f.orb.level_scales[kp.level];
+      problem.observations.push_back({camera_of[k], static_cast<int>(j),
+                                      Eigen::Vector2d(kp.x, kp.y), f.right_u[keypoint],
+                                      1.0 / (s * s)});
+      observed.emplace_back(points[j], k);
+    }
+  }
+  const std::vector<uint8_t> outlier = AdjustBundle(&problem, k_, bf_, BundleOptions{});
+  for (const auto& [k, camera] : camera_of)
+    if (!problem.fixed[camera]) map_.keyframes[k].cam_from_world = problem.cam_from_world[camera];
+  for (size_t j = 0; j < points.size(); ++j)
+    map_.points[points[j]].position = problem.point_in_world[j];
+  for (size_t o = 0; o < outlier.size(); ++o)
+    if (outlier[o] && map_.Usable(observed[o].first))
+      map_.EraseObservation(observed[o].first, observed[o].second);
+  for (int p : points)
+    if (map_.Usable(p)) map_.UpdatePoint(p);
+}
+
+}  // namespace codedvo::odometry
