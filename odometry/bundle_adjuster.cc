@@ -15,7 +15,8 @@
 // OptimizationAlgorithmLevenberg), but Marquardt's diagonal damping (as Ceres) instead of g2o's
 // lambda I: a point's depth curvature is 1e4-1e5 times below a camera's translation curvature,
 // so g2o's lambda = 1e-5 max diag(H) all but freezes the depths, and 5 + 10 steps end short of
-// the minimum (10 cameras / 3000 points, noisy: refined cost 26111 against 25857).
+// the minimum (10 cameras / 3000 points, noisy: refined cost 26111 against 25857). A phase
+// stops early once a step gains under 1e-6 of the cost (Ceres' function tolerance).
 #include "odometry/bundle_adjuster.h"
 
 #include <algorithm>
@@ -31,7 +32,6 @@ namespace {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
-using Matrix36d = Eigen::Matrix<double, 3, 6>;
 using Matrix63d = Eigen::Matrix<double, 6, 3>;
 
 constexpr double kInitialLambda = 1e-4;  // Ceres' default (initial trust region radius 1e4).
@@ -103,7 +103,9 @@ class BundleSolver {
   void Accumulate(int index, const Eigen::Vector3d& p);
   bool TryStep(double* lambda, double* nu, Cost* cost);
   void ReduceCameras(double lambda);
+  bool GatherPoint(int point);
   void ReducePoint(int point, double lambda);
+  int SlotOf(int observation) const { return slot_[problem_->observations[observation].camera]; }
   double SolveStep(double lambda);
   void MakeCandidate();
 
@@ -286,8 +288,8 @@ void BundleSolver::Accumulate(int index, const Eigen::Vector3d& p) {
   coupling_[index].bottomRows<3>() = mr;
 }
 
-// reduced_ = A + lambda I - W (V + lambda I)^-1 W^T (upper block triangle), reduced_rhs_ its
-// right-hand side; keeps each point's inverse for the back-substitution.
+// reduced_ = A + lambda D_A - W V*^-1 W^T (upper block triangle), reduced_rhs_ its right-hand
+// side; keeps each point's V*^-1 for the back-substitution.
 void BundleSolver::ReduceCameras(double lambda) {
   for (Matrix6d& block : reduced_blocks_)
     block.setZero();
@@ -304,26 +306,28 @@ void BundleSolver::ReduceCameras(double lambda) {
       reduced_.block<6, 6>(6 * ka, 6 * kb) = reduced_blocks_[ka * free_count_ + kb];
 }
 
-void BundleSolver::ReducePoint(int point, double lambda) {
-  point_solved_[point] = 0;
+// Lists in scratch_observations_ the linearised observations of `point` in free cameras, by
+// slot (stable), so that pairs b >= a land in the upper block triangle. False when the point
+// has no linearised observation at all (V = 0: it stays put and couples nothing).
+bool BundleSolver::GatherPoint(int point) {
   scratch_observations_.clear();
   bool seen = false;
   for (int n = point_begin_[point]; n < point_begin_[point + 1]; ++n) {
     const int i = point_observations_[n];
     if (!linearized_[i]) continue;
     seen = true;
-    const int slot = slot_[problem_->observations[i].camera];
-    if (slot < 0) continue;
-    // Insertion by slot (stable): pairs b >= a then land in the upper block triangle.
-    size_t at = scratch_observations_.size();
+    if (SlotOf(i) < 0) continue;
     scratch_observations_.push_back(i);
-    for (; at > 0 && slot_[problem_->observations[scratch_observations_[at - 1]].camera] > slot;
-         --at)
-      scratch_observations_[at] = scratch_observations_[at - 1];
-    scratch_observations_[at] = i;
+    for (size_t at = scratch_observations_.size() - 1;
+         at > 0 && SlotOf(scratch_observations_[at - 1]) > SlotOf(i); --at)
+      std::swap(scratch_observations_[at], scratch_observations_[at - 1]);
   }
-  // A point without a linearised observation has V = 0: it stays put and couples nothing.
-  if (!seen) return;
+  return seen;
+}
+
+void BundleSolver::ReducePoint(int point, double lambda) {
+  point_solved_[point] = 0;
+  if (!GatherPoint(point)) return;
   Eigen::Matrix3d damped = point_hessian_[point];
   damped.diagonal() += lambda * point_hessian_[point].diagonal().cwiseMax(kMinDiagonal);
   const Eigen::LLT<Eigen::Matrix3d> llt(damped);
@@ -333,12 +337,12 @@ void BundleSolver::ReducePoint(int point, double lambda) {
   scratch_products_.resize(scratch_observations_.size());
   for (size_t a = 0; a < scratch_observations_.size(); ++a) {
     const int ia = scratch_observations_[a];
-    const int ka = slot_[problem_->observations[ia].camera];
+    const int ka = SlotOf(ia);
     scratch_products_[a].noalias() = coupling_[ia] * point_inverse_[point];
     reduced_rhs_.segment<6>(6 * ka).noalias() += scratch_products_[a] * point_gradient_[point];
     for (size_t b = a; b < scratch_observations_.size(); ++b) {
       const int ib = scratch_observations_[b];
-      const int kb = slot_[problem_->observations[ib].camera];
+      const int kb = SlotOf(ib);
       Matrix6d& block = reduced_blocks_[ka * free_count_ + kb];
       // Block (ka, kb) -= Y_a W_b^T; (kb, ka) is its transpose, implied by LDLT<Upper>. Two
       // observations of the point in one camera give Y_a W_b^T + Y_b W_a^T there.
@@ -371,7 +375,7 @@ double BundleSolver::SolveStep(double lambda) {
     Eigen::Vector3d rhs = -point_gradient_[j];
     for (int n = point_begin_[j]; n < point_begin_[j + 1]; ++n) {
       const int i = point_observations_[n];
-      const int k = slot_[problem_->observations[i].camera];
+      const int k = SlotOf(i);
       if (linearized_[i] && k >= 0)
         rhs.noalias() -= coupling_[i].transpose() * camera_step_.segment<6>(6 * k);
     }
@@ -442,15 +446,17 @@ void Validate(const BundleProblem& problem, double bf, const BundleOptions& opti
          "bundle adjustment: iterations and refine_iterations must be >= 0");
   for (size_t i = 0; i < problem.observations.size(); ++i) {
     const BundleObservation& obs = problem.observations[i];
-    const std::string name = "bundle adjustment: observation " + std::to_string(i);
-    Ensure(obs.camera >= 0 && obs.camera < cameras,
-           name + " has camera " + std::to_string(obs.camera) + ", out of range [0, " +
-               std::to_string(cameras) + ")");
-    Ensure(obs.point >= 0 && obs.point < points, name + " has point " + std::to_string(obs.point) +
-                                                     ", out of range [0, " +
-                                                     std::to_string(points) + ")");
-    Ensure(std::isfinite(obs.inv_sigma2) && obs.inv_sigma2 > 0,
-           name + " has inv_sigma2 " + NumberText(obs.inv_sigma2) + ", expected > 0");
+    // The message is built only for a bad observation: 10^4 strings per call would show.
+    if (obs.camera < 0 || obs.camera >= cameras)
+      throw Error("bundle adjustment: observation " + std::to_string(i) + " has camera " +
+                  std::to_string(obs.camera) + ", out of range [0, " + std::to_string(cameras) +
+                  ")");
+    if (obs.point < 0 || obs.point >= points)
+      throw Error("bundle adjustment: observation " + std::to_string(i) + " has point " +
+                  std::to_string(obs.point) + ", out of range [0, " + std::to_string(points) + ")");
+    if (!(std::isfinite(obs.inv_sigma2) && obs.inv_sigma2 > 0))
+      throw Error("bundle adjustment: observation " + std::to_string(i) + " has inv_sigma2 " +
+                  NumberText(obs.inv_sigma2) + ", expected > 0");
   }
 }
 

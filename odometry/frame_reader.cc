@@ -60,10 +60,10 @@ TrackingInput ReadTrackingInput(const FrameFiles& files, const Intrinsics& k,
              " but the intrinsics are for " + SizeText(k.width, k.height));
   TrackingInput input;
   input.depth_m = ReadDepth(files.depth, files.depth_scale);
-  Ensure(input.depth_m.SameSize(colour),
-         files.depth.string() + ": depth is " +
-             SizeText(input.depth_m.width, input.depth_m.height) + " but its colour image " +
-             files.rgb.string() + " is " + SizeText(colour.width, colour.height));
+  Ensure(input.depth_m.SameSize(colour), files.depth.string() + ": depth is " +
+                                             SizeText(input.depth_m.width, input.depth_m.height) +
+                                             " but its colour image " + files.rgb.string() +
+                                             " is " + SizeText(colour.width, colour.height));
   CheckDepthValues(files, &input.depth_m);
   if (repair_depth && options.depth_outlier_deviation > 0)
     input.depth_m = RejectDepthOutliers(input.depth_m, options.depth_outlier_deviation);

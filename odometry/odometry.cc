@@ -288,10 +288,9 @@ OdometryResult RunOdometry(const std::vector<FrameFiles>& frames, const Intrinsi
   int cv_threads = options.threads;
   if (options.backend == Backend::kOrb && cv_threads > 1) --cv_threads;
   const CvThreads threads(cv_threads == 0 ? -1 : cv_threads);
-  OdometryResult result =
-      options.backend == Backend::kOrb
-          ? RunOrb(frames, intrinsics, options, world_from_first, progress)
-          : RunDense(frames, intrinsics, options, world_from_first, progress);
+  OdometryResult result = options.backend == Backend::kOrb
+                              ? RunOrb(frames, intrinsics, options, world_from_first, progress)
+                              : RunDense(frames, intrinsics, options, world_from_first, progress);
   result.frames = static_cast<int>(frames.size());
   result.seconds = SecondsSince(start);
   return result;

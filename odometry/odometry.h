@@ -77,9 +77,9 @@ struct FrameFiles {
 struct OdometryResult {
   Trajectory trajectory;  // One camera-to-world pose per frame, in input order.
   int frames = 0;
-  int tracked = 0;    // Frames tracked (the first counts).
-  int losses = 0;     // Frames where tracking failed (prediction kept; orb: the map restarts).
-  int keyframes = 0;  // orb: keyframes made (0 for dense).
+  int tracked = 0;       // Frames tracked (the first counts).
+  int losses = 0;        // Frames where tracking failed (prediction kept; orb: the map restarts).
+  int keyframes = 0;     // orb: keyframes made (0 for dense).
   double seconds = 0.0;  // Wall time, reading and preprocessing included.
 };
 

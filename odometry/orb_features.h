@@ -31,11 +31,11 @@ struct GreyImage {
 };
 
 struct OrbOptions {
-  int features = 1000;          // Keypoints per frame, over all levels (about: cells may lack).
-  int levels = 8;               // Pyramid levels.
-  double scale_factor = 1.2;    // Scale between consecutive levels.
-  int fast_threshold = 20;      // FAST threshold, grey levels.
-  int min_fast_threshold = 7;   // FAST threshold in cells where fast_threshold finds nothing.
+  int features = 1000;            // Keypoints per frame, over all levels (about: cells may lack).
+  int levels = 8;                 // Pyramid levels.
+  double scale_factor = 1.2;      // Scale between consecutive levels.
+  int fast_threshold = 20;        // FAST threshold, grey levels.
+  int min_fast_threshold = 7;     // FAST threshold in cells where fast_threshold finds nothing.
   int lowest_fast_threshold = 3;  // Then in cells still empty (blurred images: coded frames);
                                   // not below min_fast_threshold: no third pass.
 
@@ -47,10 +47,10 @@ struct OrbOptions {
 using OrbDescriptor = std::array<uint64_t, 4>;  // 256 bits.
 
 struct OrbKeypoint {
-  float x = 0, y = 0;     // Position in level-0 pixels ((0, 0): centre of the top-left pixel).
-  int level = 0;          // Pyramid level it was detected in.
-  float angle_deg = 0;    // Orientation, degrees in [0, 360).
-  float response = 0;     // FAST score.
+  float x = 0, y = 0;   // Position in level-0 pixels ((0, 0): centre of the top-left pixel).
+  int level = 0;        // Pyramid level it was detected in.
+  float angle_deg = 0;  // Orientation, degrees in [0, 360).
+  float response = 0;   // FAST score.
 };
 
 struct OrbFeatures {

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <set>
 #include <utility>
-#include <cstdlib>
 
 #include "odometry/bundle_adjuster.h"
 #include "odometry/orb_tracker.h"
@@ -69,7 +68,7 @@ void OrbTracker::ProcessNewKeyFrame(int kf) {
     if (map_.Usable(p)) map_.UpdatePoint(p);
   map_.UpdateConnections(kf);
   CullRecentPoints(kf);
-  if (!std::getenv("CODEDVO_ORB_NOFUSE")) FuseWithNeighbours(kf);
+  FuseWithNeighbours(kf);
   if (options_.local_bundle_adjustment) LocalBundleAdjustment(kf);
 }
 

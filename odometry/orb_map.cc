@@ -48,8 +48,7 @@ std::vector<int> FrameFeatures::InArea(double x, double y, double radius_px, int
       for (int i : cells[static_cast<size_t>(cy) * grid_cols + cx]) {
         const OrbKeypoint& kp = orb.keypoints[i];
         if (kp.level < min_level || (max_level >= 0 && kp.level > max_level)) continue;
-        if (std::abs(kp.x - x) <= radius_px && std::abs(kp.y - y) <= radius_px)
-          found.push_back(i);
+        if (std::abs(kp.x - x) <= radius_px && std::abs(kp.y - y) <= radius_px) found.push_back(i);
       }
   std::sort(found.begin(), found.end());
   return found;

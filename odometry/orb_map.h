@@ -34,8 +34,7 @@ struct FrameFeatures {
   int Size() const { return static_cast<int>(orb.keypoints.size()); }
   // Keypoints within radius_px (square window, as ORB-SLAM2) of (x, y) whose level is in
   // [min_level, max_level] (max_level < 0: any), in ascending index order.
-  std::vector<int> InArea(double x, double y, double radius_px, int min_level,
-                          int max_level) const;
+  std::vector<int> InArea(double x, double y, double radius_px, int min_level, int max_level) const;
 };
 
 // The features with depth sampled at each keypoint's nearest pixel (0 if invalid; repaired by
@@ -54,17 +53,17 @@ struct MapPoint {
   int first_keyframe = 0;
   int visible = 1, found = 1;  // Frames it was predicted in view / matched in.
   bool bad = false;
-  int last_seen_frame = -1;   // Frame in which it was last matched or tested.
-  int local_map_frame = -1;   // Frame for which it was last added to the local map.
+  int last_seen_frame = -1;  // Frame in which it was last matched or tested.
+  int local_map_frame = -1;  // Frame for which it was last added to the local map.
 };
 
 struct KeyFrame {
   int frame = 0;  // Input frame index.
   Eigen::Isometry3d cam_from_world = Eigen::Isometry3d::Identity();
   FrameFeatures features;
-  std::vector<int> points;         // Per keypoint: map point index or kNoPoint.
+  std::vector<int> points;          // Per keypoint: map point index or kNoPoint.
   std::map<int, int> covisibility;  // Keyframe -> shared points (>= kCovisibilityMinShared).
-  int local_frame = -1;            // Frame for which it was last added to the local map.
+  int local_frame = -1;             // Frame for which it was last added to the local map.
   Eigen::Vector3d Centre() const { return cam_from_world.inverse().translation(); }
 };
 

@@ -42,7 +42,9 @@ class RotationHistogram {
   std::array<std::vector<int>, kBins> bins_;
 };
 
-void Unmatch(int i, TrackFrame* frame) { frame->points[i] = kNoPoint; }
+void Unmatch(int i, TrackFrame* frame) {
+  frame->points[i] = kNoPoint;
+}
 
 // Whether keypoint i of the frame already holds a map point with observations (those are not
 // matched again).
@@ -124,8 +126,7 @@ bool ProjectInFrustum(const OrbMap& map, int p, const Eigen::Isometry3d& cam_fro
   if (!k.Contains(px)) return false;
   const Eigen::Vector3d ray = point.position - cam_from_world.inverse().translation();
   const double distance = ray.norm();
-  if (distance < 0.8 * point.min_distance_m || distance > 1.2 * point.max_distance_m)
-    return false;
+  if (distance < 0.8 * point.min_distance_m || distance > 1.2 * point.max_distance_m) return false;
   const double view_cos = ray.dot(point.normal) / distance;
   if (view_cos < 0.5) return false;
   *projected = {p, px, px.x() - bf / in_cam.z(), map.PredictLevel(p, distance), view_cos};
@@ -137,11 +138,10 @@ int MatchLocalPoints(const std::vector<ProjectedPoint>& projected, const OrbMap&
   const auto& scales = current->features.orb.level_scales;
   int matches = 0;
   for (const ProjectedPoint& pp : projected) {
-    const double radius =
-        window_px * (pp.view_cos > 0.998 ? 2.5 : 4.0) * scales[pp.level];
+    const double radius = window_px * (pp.view_cos > 0.998 ? 2.5 : 4.0) * scales[pp.level];
     int best = 257, second = 257, best_level = -1, second_level = -1, best_index = -1;
-    for (int j : current->features.InArea(pp.pixel.x(), pp.pixel.y(), radius, pp.level - 1,
-                                          pp.level)) {
+    for (int j :
+         current->features.InArea(pp.pixel.x(), pp.pixel.y(), radius, pp.level - 1, pp.level)) {
       if (Taken(*current, map, j)) continue;
       const double r = current->features.right_u[j];
       if (r >= 0 && std::abs(pp.right_u - r) > radius) continue;
@@ -174,8 +174,10 @@ int MatchKeyFrameByDescriptor(const KeyFrame& kf, const OrbMap& map, TrackFrame*
     for (int i : kf_keypoints) {
       const int d =
           HammingDistance(kf.features.orb.descriptors[i], current->features.orb.descriptors[j]);
-      if (d < best) second = best, best = d, best_i = i;
-      else if (d < second) second = d;
+      if (d < best)
+        second = best, best = d, best_i = i;
+      else if (d < second)
+        second = d;
     }
     if (best_i < 0 || best > kMatchLow || best > 0.7 * second) continue;
     const int p = kf.points[best_i];
@@ -191,7 +193,7 @@ int MatchKeyFrameByDescriptor(const KeyFrame& kf, const OrbMap& map, TrackFrame*
     const int d = HammingDistance(kf.features.orb.descriptors[chosen[j]],
                                   current->features.orb.descriptors[j]);
     if (d != best_for_point[p]) continue;  // Another keypoint matched this point better.
-    best_for_point[p] = -1;                 // Taken: a tie does not match it twice.
+    best_for_point[p] = -1;                // Taken: a tie does not match it twice.
     current->points[j] = p;
     histogram.Add(kf.features.orb.keypoints[chosen[j]].angle_deg,
                   current->features.orb.keypoints[j].angle_deg, j);

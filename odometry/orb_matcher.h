@@ -24,10 +24,10 @@ struct TrackFrame {
   int index = 0;
   FrameFeatures features;
   Eigen::Isometry3d cam_from_world = Eigen::Isometry3d::Identity();
-  std::vector<int> points;                    // Per keypoint: map point, kNoPoint or kTempPoint.
-  std::vector<Eigen::Vector3d> temp_points;   // Per keypoint: position of a kTempPoint, world.
+  std::vector<int> points;                      // Per keypoint: map point, kNoPoint or kTempPoint.
+  std::vector<Eigen::Vector3d> temp_points;     // Per keypoint: position of a kTempPoint, world.
   std::vector<OrbDescriptor> temp_descriptors;  // Per keypoint: descriptor of a kTempPoint.
-  std::vector<uint8_t> outliers;              // Per keypoint: rejected by the pose optimiser.
+  std::vector<uint8_t> outliers;                // Per keypoint: rejected by the pose optimiser.
 
   explicit TrackFrame(int frame_index = 0, FrameFeatures f = {});
   Eigen::Vector3d Centre() const { return cam_from_world.inverse().translation(); }

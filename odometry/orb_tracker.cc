@@ -3,9 +3,6 @@
 
 #include <algorithm>
 #include <utility>
-#include <cstdio>
-#include <cmath>
-#include <cstdlib>
 
 #include "odometry/pose_optimizer.h"
 
@@ -15,7 +12,9 @@ namespace {
 constexpr int kMinInitialPoints = 50;  // Keypoints with depth needed to start a map.
 constexpr int kMinTempPoints = 100;    // Last-frame depth points made beyond ThDepth at least.
 
-bool HasPoint(const TrackFrame& frame, int i) { return frame.points[i] != kNoPoint; }
+bool HasPoint(const TrackFrame& frame, int i) {
+  return frame.points[i] != kNoPoint;
+}
 
 }  // namespace
 
@@ -28,20 +27,18 @@ OrbTracker::OrbTracker(const Intrinsics& intrinsics, const OrbBackendOptions& op
       first_cam_from_world_(world_from_first.inverse()) {
   options_.Check();
   k_.Check();
-  if (std::getenv("CODEDVO_ORB_NOBA")) options_.local_bundle_adjustment = false;
 }
 
 bool OrbTracker::Track(OrbFeatures features, const Image& depth_m) {
   if (map_.level_scales.empty()) map_.level_scales = features.level_scales;
   TrackFrame frame(frames_++, MakeFrameFeatures(std::move(features), depth_m, k_, bf_,
-                                                        depth_outlier_deviation_));
+                                                depth_outlier_deviation_));
   if (has_last_) UpdateLastFrame();
   const Eigen::Isometry3d predicted =
       has_last_ ? velocity_ * last_.cam_from_world : first_cam_from_world_;
   bool ok = false;
   if (initialised_) {
-    ok = (TrackWithMotionModel(&frame) || TrackReferenceKeyFrame(&frame)) &&
-         TrackLocalMap(&frame);
+    ok = (TrackWithMotionModel(&frame) || TrackReferenceKeyFrame(&frame)) && TrackLocalMap(&frame);
   }
   if (ok) {
     velocity_ = frame.cam_from_world * last_.cam_from_world.inverse();
@@ -54,26 +51,6 @@ bool OrbTracker::Track(OrbFeatures features, const Image& depth_m) {
     ok = Initialise(&frame) && frame.index == 0;
   }
   RecordPose(frame);
-  if (std::getenv("CODEDVO_ORB_DEBUG")) {
-    int with_depth = 0, matched = 0;
-    for (int i = 0; i < frame.features.Size(); ++i) {
-      with_depth += frame.features.depth_m[i] > 0;
-      matched += frame.points[i] >= 0 && !frame.outliers[i];
-    }
-    double e2[8] = {0}; int n2[8] = {0};
-    for (int i = 0; i < frame.features.Size(); ++i) {
-      if (frame.points[i] < 0 || frame.outliers[i]) continue;
-      const auto& kp = frame.features.orb.keypoints[i];
-      const Eigen::Vector2d px = k_.Project(frame.cam_from_world * frame.PointOf(i, map_));
-      e2[kp.level] += (px - Eigen::Vector2d(kp.x, kp.y)).squaredNorm(); n2[kp.level]++;
-    }
-    for (int l = 0; l < 8; ++l) std::fprintf(stderr, " L%d %d %.2f", l, n2[l], n2[l] ? std::sqrt(e2[l] / n2[l]) : 0.0);
-    std::fprintf(stderr, "\n");
-    const Eigen::Vector3d c = frame.Centre();
-    std::fprintf(stderr, "frame %d ok %d kps %d depth %d matched %d inliers %d kfs %zu ref %d c %.4f %.4f %.4f\n",
-                 frame.index, ok, frame.features.Size(), with_depth, matched, matches_inliers_,
-                 map_.keyframes.size(), reference_kf_, c.x(), c.y(), c.z());
-  }
   CleanForNextFrame(&frame);
   last_ = std::move(frame);
   has_last_ = true;
@@ -172,8 +149,8 @@ int OrbTracker::OptimizeFramePose(TrackFrame* frame) const {
     keypoints.push_back(i);
   }
   std::vector<uint8_t> outlier;
-  const int inliers = OptimizePose(observations, k_, bf_, PoseOptimizerOptions{},
-                                   &frame->cam_from_world, &outlier);
+  const int inliers =
+      OptimizePose(observations, k_, bf_, PoseOptimizerOptions{}, &frame->cam_from_world, &outlier);
   std::fill(frame->outliers.begin(), frame->outliers.end(), 0);
   for (size_t o = 0; o < keypoints.size(); ++o)
     frame->outliers[keypoints[o]] = outlier.empty() ? 1 : outlier[o];

@@ -8,6 +8,10 @@
 // T <- Exp(xi) T with xi = (omega, upsilon), so dp/dxi = [-[p]x | I]. Each step solves the
 // IRLS-weighted Gauss-Newton system (H + lambda I) xi = -g, w = rho'(chi2); lambda follows g2o's
 // OptimizationAlgorithmLevenberg (initial tau max diag H, Nielsen's update, 10 trials per step).
+// Unlike ORB-SLAM2, each round starts from the pose the previous one reached (ORB-SLAM2 resets
+// the vertex to the prediction every round: it never writes the estimate back in between), and
+// all rounds run whatever the number of observations (ORB-SLAM2 stops after the first with
+// fewer than 10).
 #include "odometry/pose_optimizer.h"
 
 #include <algorithm>
@@ -213,10 +217,13 @@ void Validate(const std::vector<PoseObservation>& observations, double bf,
          "pose optimisation: bf must be positive, got " + NumberText(bf));
   Ensure(options.rounds >= 1 && options.iterations >= 0,
          "pose optimisation: rounds must be >= 1 and iterations >= 0");
-  for (size_t i = 0; i < observations.size(); ++i)
-    Ensure(std::isfinite(observations[i].inv_sigma2) && observations[i].inv_sigma2 > 0,
-           "pose optimisation: observation " + std::to_string(i) + " has inv_sigma2 " +
-               NumberText(observations[i].inv_sigma2) + ", expected > 0");
+  for (size_t i = 0; i < observations.size(); ++i) {
+    const double s2 = observations[i].inv_sigma2;
+    // The message is built only for a bad observation (this runs for every tracked frame).
+    if (!(std::isfinite(s2) && s2 > 0))
+      throw Error("pose optimisation: observation " + std::to_string(i) + " has inv_sigma2 " +
+                  NumberText(s2) + ", expected > 0");
+  }
 }
 
 }  // namespace

@@ -29,10 +29,10 @@ struct PoseObservation {
 };
 
 struct PoseOptimizerOptions {
-  int rounds = 4;                  // Outlier-classification rounds.
-  int iterations = 10;             // Solver steps per round.
-  double chi2_mono = 5.991;        // Outlier threshold, 2D residuals.
-  double chi2_stereo = 7.815;      // Outlier threshold, 3D residuals.
+  int rounds = 4;              // Outlier-classification rounds.
+  int iterations = 10;         // Solver steps per round.
+  double chi2_mono = 5.991;    // Outlier threshold, 2D residuals.
+  double chi2_stereo = 7.815;  // Outlier threshold, 3D residuals.
 };
 
 // Refines *cam_from_world from its current value (the prediction) over the observations, and

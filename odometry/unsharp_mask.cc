@@ -60,17 +60,33 @@ float LabFInverse(float f) {
 class SrgbDecoder {
  public:
   SrgbDecoder() {
-    for (int c = 0; c < 256; ++c)
-      table_[c] = SrgbToLinear(c / 255.0f);
+    for (int c = 0; c < 256; ++c) {
+      code_value_[c] = c / 255.0f;
+      table_[c] = SrgbToLinear(code_value_[c]);
+    }
   }
   float operator()(float v) const {
     v = std::clamp(v, 0.0f, 1.0f);
     const int code = static_cast<int>(v * 255.0f + 0.5f);
-    return code / 255.0f == v ? table_[code] : SrgbToLinear(v);
+    return code_value_[code] == v ? table_[code] : SrgbToLinear(v);
   }
 
  private:
+  std::array<float, 256> code_value_;  // c / 255, as the image readers make them.
   std::array<float, 256> table_;
+};
+
+// The conversion matrices in float, the white folded into RGB -> XYZ (rows divided by Xn, Yn,
+// Zn) and XYZ -> RGB (columns multiplied by them): the per-pixel work stays in float.
+struct Matrices {
+  float to_xyz[3][3], to_rgb[3][3];
+  Matrices() {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        to_xyz[r][c] = static_cast<float>(kRgbToXyz[r][c] / kWhite[r]);
+        to_rgb[r][c] = static_cast<float>(kXyzToRgb[r][c] * kWhite[c]);
+      }
+  }
 };
 
 // sRGB encode of [0, 1] by linear interpolation in a 4097-entry table (the linear segment
@@ -98,23 +114,19 @@ struct LabF3 {
   float fx, fy, fz;  // f(X / Xn), f(Y / Yn), f(Z / Zn); L* = 116 fy - 16.
 };
 
-LabF3 ToLabF(const float* srgb, const SrgbDecoder& decode) {
+LabF3 ToLabF(const float* srgb, const SrgbDecoder& decode, const Matrices& m) {
   float lin[3], f[3];
   for (int c = 0; c < 3; ++c)
     lin[c] = decode(srgb[c]);
   for (int r = 0; r < 3; ++r)
-    f[r] = LabF(static_cast<float>((kRgbToXyz[r][0] * lin[0] + kRgbToXyz[r][1] * lin[1] +
-                                    kRgbToXyz[r][2] * lin[2]) /
-                                   kWhite[r]));
+    f[r] = LabF(m.to_xyz[r][0] * lin[0] + m.to_xyz[r][1] * lin[1] + m.to_xyz[r][2] * lin[2]);
   return {f[0], f[1], f[2]};
 }
 
-void FromLabF(const LabF3& f, const SrgbEncoder& encode, float* srgb) {
-  const float xyz[3] = {LabFInverse(f.fx) * static_cast<float>(kWhite[0]), LabFInverse(f.fy),
-                        LabFInverse(f.fz) * static_cast<float>(kWhite[2])};
+void FromLabF(const LabF3& f, const SrgbEncoder& encode, const Matrices& m, float* srgb) {
+  const float xyz[3] = {LabFInverse(f.fx), LabFInverse(f.fy), LabFInverse(f.fz)};
   for (int r = 0; r < 3; ++r)
-    srgb[r] = encode(static_cast<float>(kXyzToRgb[r][0] * xyz[0] + kXyzToRgb[r][1] * xyz[1] +
-                                        kXyzToRgb[r][2] * xyz[2]));
+    srgb[r] = encode(m.to_rgb[r][0] * xyz[0] + m.to_rgb[r][1] * xyz[1] + m.to_rgb[r][2] * xyz[2]);
 }
 
 // fspecial('gaussian', 2 ceil(2 sigma) + 1, sigma) is the outer product of this kernel.
@@ -189,10 +201,11 @@ Image UnsharpMask(const Image& srgb, const UnsharpOptions& options) {
                                  std::to_string(srgb.channels) + " channels");
   const size_t n = srgb.PixelCount();
   const SrgbDecoder decode;
+  const Matrices m;
   std::vector<LabF3> lab(n);
   std::vector<float> lightness(n);
   for (size_t p = 0; p < n; ++p) {
-    lab[p] = ToLabF(&srgb.pixels[3 * p], decode);
+    lab[p] = ToLabF(&srgb.pixels[3 * p], decode, m);
     lightness[p] = 116.0f * lab[p].fy - 16.0f;
   }
   const std::vector<float> k = GaussianKernel(options.radius);
@@ -205,7 +218,7 @@ Image UnsharpMask(const Image& srgb, const UnsharpOptions& options) {
     const float sharp =
         std::clamp(lightness[p] + amount * (lightness[p] - blurred[p]), 0.0f, 100.0f);
     const float shift = (sharp - lightness[p]) / 116.0f;
-    FromLabF({lab[p].fx + shift, lab[p].fy + shift, lab[p].fz + shift}, encode,
+    FromLabF({lab[p].fx + shift, lab[p].fy + shift, lab[p].fz + shift}, encode, m,
              &out.pixels[3 * p]);
   }
   return out;

@@ -39,12 +39,11 @@ codedvo_test(test_renderer SOURCES renderer/renderer_test.cc renderer/sequence_t
   renderer/shading_normal_test.cc renderer/environment_light_test.cc
   DEPS codedvo_renderer)
 add_dependencies(test_renderer codedvo)
-codedvo_test(test_odometry SOURCES odometry/odometry_test.cc DEPS codedvo_odometry)
-# TEMPORARY (merged into test_odometry when the orb backend lands): per-part binaries so that
-# parts under parallel development build apart.
-codedvo_test(test_odometry_features SOURCES odometry/orb_features_test.cc DEPS codedvo_odometry)
-codedvo_test(test_odometry_solvers SOURCES odometry/pose_optimizer_test.cc
-  odometry/bundle_adjuster_test.cc DEPS codedvo_odometry)
+# Odometry: both backends on a ray-cast room with known motion, ORB features, the pose
+# optimiser, bundle adjustment, the unsharp mask and the depth filter.
+codedvo_test(test_odometry SOURCES odometry/odometry_test.cc odometry/orb_features_test.cc
+  odometry/pose_optimizer_test.cc odometry/bundle_adjuster_test.cc
+  DEPS codedvo_odometry codedvo_opencv)
 
 # Every bad-input class through the codedvo binary: one line, the prefix, the exit status
 # (README "Bad input and exit status").

@@ -11,18 +11,12 @@
 #include <functional>
 #include <set>
 
+#include <opencv2/core/utility.hpp>
+
 #include "core/error.h"
 #include "odometry/orb_features.h"
 #include "tests/option_table_test_util.h"
 #include "tests/test_util.h"
-
-// OpenCV's pool size, from libopencv_core (linked through codedvo_odometry). Declared here
-// because this target does not get OpenCV's include path (opencv2/core/utility.hpp declares
-// both the same way).
-namespace cv {
-void setNumThreads(int nthreads);
-int getNumThreads();
-}  // namespace cv
 
 namespace codedvo::odometry {
 namespace {

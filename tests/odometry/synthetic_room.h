@@ -105,7 +105,8 @@ inline void RenderRoomRow(const Eigen::Isometry3d& world_from_cam, const Intrins
 inline RoomFrame RenderRoom(const Eigen::Isometry3d& world_from_cam, const Intrinsics& k) {
   RoomFrame f{Image(k.width, k.height, 3), Image(k.width, k.height, 1)};
   auto rows = [&](int first, int step) {
-    for (int y = first; y < k.height; y += step) RenderRoomRow(world_from_cam, k, y, &f);
+    for (int y = first; y < k.height; y += step)
+      RenderRoomRow(world_from_cam, k, y, &f);
   };
   std::thread other(rows, 1, 2);
   rows(0, 2);
@@ -145,6 +146,8 @@ inline Intrinsics RoomIntrinsics(int width) {
   return k;
 }
 
-inline Intrinsics SmallIntrinsics() { return RoomIntrinsics(160); }
+inline Intrinsics SmallIntrinsics() {
+  return RoomIntrinsics(160);
+}
 
 }  // namespace codedvo::odometry::testing
