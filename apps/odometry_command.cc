@@ -181,6 +181,10 @@ void RunOdometryCommand(const OdometryFlags& f, const CommandContext& context) {
                   {"keyframes", r.keyframes},
                   {"seconds", r.seconds},
                   {"fps", fps}};
+  if (r.tracking_seconds > 0) {
+    record.stats["tracking_seconds"] = r.tracking_seconds;
+    record.stats["track_fps"] = r.frames / r.tracking_seconds;
+  }
   WriteRunRecord(RecordPathFor(f.out), context.command_line, record);
   if (!f.quiet)
     std::printf("odometry: %d frames, %d tracked (%.1f %%), %d lost, %.1f fps -> %s\n", r.frames,

@@ -26,12 +26,11 @@
 #include <Eigen/Cholesky>
 
 #include "core/error.h"
+#include "odometry/se3_update.h"
 
 namespace codedvo::odometry {
 namespace {
 
-using Vector6d = Eigen::Matrix<double, 6, 1>;
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Matrix63d = Eigen::Matrix<double, 6, 3>;
 
 constexpr double kInitialLambda = 1e-4;  // Ceres' default (initial trust region radius 1e4).
@@ -40,41 +39,6 @@ constexpr double kInitialLambda = 1e-4;  // Ceres' default (initial trust region
 constexpr double kMinDiagonal = 1e-6;
 constexpr double kFunctionTolerance = 1e-6;  // Relative cost decrease of a converged step.
 constexpr int kMaxTrials = 10;               // g2o's LM: rejected steps before a step gives up.
-
-Eigen::Matrix3d Skew(const Eigen::Vector3d& w) {
-  Eigen::Matrix3d s;
-  s << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-  return s;
-}
-
-// T <- Exp(xi) T, the rotation through a normalised quaternion (stays orthonormal, as SE3Quat).
-Eigen::Isometry3d LeftUpdate(const Vector6d& xi, const Eigen::Isometry3d& pose) {
-  const Eigen::Vector3d omega = xi.head<3>();
-  const double theta2 = omega.squaredNorm(), theta = std::sqrt(theta2);
-  // Series below 1e-4 rad: the closed forms lose all digits there, the series none.
-  const bool small = theta < 1e-4;
-  const double half_sinc = small ? 0.5 - theta2 / 48 : std::sin(theta / 2) / theta;
-  const double b = small ? 0.5 - theta2 / 24 : (1 - std::cos(theta)) / theta2;
-  const double c = small ? 1.0 / 6 - theta2 / 120 : (theta - std::sin(theta)) / (theta2 * theta);
-  const Eigen::Quaterniond dq(std::cos(theta / 2), half_sinc * omega.x(), half_sinc * omega.y(),
-                              half_sinc * omega.z());
-  const Eigen::Matrix3d w = Skew(omega);
-  // Left Jacobian V of SO(3): the translation part of Exp(xi) is V upsilon.
-  const Eigen::Matrix3d v = Eigen::Matrix3d::Identity() + b * w + c * w * w;
-  const Eigen::Quaterniond q = (dq * Eigen::Quaterniond(pose.linear())).normalized();
-  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  out.linear() = q.toRotationMatrix();
-  out.translation() = dq.toRotationMatrix() * pose.translation() + v * xi.tail<3>();
-  return out;
-}
-
-double HuberCost(double chi2, double delta) {
-  return chi2 <= delta * delta ? chi2 : 2 * delta * std::sqrt(chi2) - delta * delta;
-}
-// rho'(chi2): g2o scales the information by it (first-order IRLS, no rho'' term).
-double HuberWeight(double chi2, double delta) {
-  return chi2 <= delta * delta ? 1.0 : delta / std::sqrt(chi2);
-}
 
 struct Cost {
   double value = 0;

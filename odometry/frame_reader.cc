@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/image_io.h"
 #include "odometry/depth_filter.h"
+#include "odometry/unsharp_mask.h"
 
 namespace codedvo::odometry {
 namespace {
@@ -24,11 +25,8 @@ Image ToRgb(Image colour) {
 
 GreyImage Luma(const Image& rgb) {
   GreyImage grey{rgb.width, rgb.height, std::vector<uint8_t>(rgb.PixelCount())};
-  for (size_t p = 0; p < rgb.PixelCount(); ++p) {
-    const float* v = &rgb.pixels[3 * p];
-    const double luma = 0.299 * v[0] + 0.587 * v[1] + 0.114 * v[2];
-    grey.pixels[p] = static_cast<uint8_t>(std::clamp(std::lround(255.0 * luma), 0L, 255L));
-  }
+  for (size_t p = 0; p < rgb.PixelCount(); ++p)
+    grey.pixels[p] = LumaCode(&rgb.pixels[3 * p]);
   return grey;
 }
 
@@ -67,9 +65,11 @@ TrackingInput ReadTrackingInput(const FrameFiles& files, const Intrinsics& k,
   CheckDepthValues(files, &input.depth_m);
   if (repair_depth && options.depth_outlier_deviation > 0)
     input.depth_m = RejectDepthOutliers(input.depth_m, options.depth_outlier_deviation);
-  Image rgb = ToRgb(std::move(colour));
-  if (options.unsharp.enabled) rgb = UnsharpMask(rgb, options.unsharp);
-  input.grey = Luma(rgb);
+  const Image rgb = ToRgb(std::move(colour));
+  if (options.unsharp.enabled)
+    input.grey = {rgb.width, rgb.height, UnsharpLuma(rgb, options.unsharp)};
+  else
+    input.grey = Luma(rgb);
   return input;
 }
 

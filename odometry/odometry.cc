@@ -236,12 +236,15 @@ OdometryResult RunDense(const std::vector<FrameFiles>& frames, const Intrinsics&
 struct OrbInput {
   OrbFeatures features;
   Image depth_m;
+  double extract_seconds = 0.0;
 };
 
 OrbInput PrepareOrbInput(const FrameFiles& files, const Intrinsics& k,
                          const OdometryOptions& options) {
   TrackingInput input = ReadTrackingInput(files, k, options, false);
-  return {ExtractOrb(input.grey, options.orb.features), std::move(input.depth_m)};
+  const auto start = std::chrono::steady_clock::now();
+  OrbFeatures features = ExtractOrb(input.grey, options.orb.features);
+  return {std::move(features), std::move(input.depth_m), SecondsSince(start)};
 }
 
 // With two or more threads the next frame is prepared on a second thread while the tracker
@@ -261,7 +264,9 @@ OdometryResult RunOrb(const std::vector<FrameFiles>& frames, const Intrinsics& i
   for (size_t i = 0; i < frames.size(); ++i) {
     OrbInput input = next.get();
     if (i + 1 < frames.size()) next = prepare(i + 1);
+    const auto start = std::chrono::steady_clock::now();
     const bool ok = tracker.Track(std::move(input.features), input.depth_m);
+    result.tracking_seconds += input.extract_seconds + SecondsSince(start);
     result.tracked += ok;
     result.losses += !ok;
     if (progress) progress(static_cast<int>(i) + 1, result.tracked);

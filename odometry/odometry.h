@@ -77,10 +77,13 @@ struct FrameFiles {
 struct OdometryResult {
   Trajectory trajectory;  // One camera-to-world pose per frame, in input order.
   int frames = 0;
-  int tracked = 0;       // Frames tracked (the first counts).
-  int losses = 0;        // Frames where tracking failed (prediction kept; orb: the map restarts).
-  int keyframes = 0;     // orb: keyframes made (0 for dense).
-  double seconds = 0.0;  // Wall time, reading and preprocessing included.
+  int tracked = 0;    // Frames tracked (the first counts).
+  int losses = 0;     // Frames where tracking failed (prediction kept; orb: the map restarts).
+  int keyframes = 0;  // orb: keyframes made (0 for dense).
+  double tracking_seconds = 0.0;  // orb: feature extraction, tracking and local mapping summed
+                                  // over the frames, without reading and preprocessing (what
+                                  // ORB-SLAM2 times as TrackRGBD, its local mapping aside).
+  double seconds = 0.0;           // Wall time, reading and preprocessing included.
 };
 
 // Tracks frames in order (each depth map filtered by RejectDepthOutliers first). world_from_first

@@ -33,22 +33,12 @@ int OrbTracker::AddPointFromDepth(int kf, int keypoint) {
 // depth, the closest first, and at least kMinPointsPerKeyFrame of them (ORB-SLAM2's RGB-D
 // CreateNewKeyFrame). Then local mapping runs on it. Returns the keyframe's index.
 int OrbTracker::CreateKeyFrame(TrackFrame* frame) {
-  KeyFrame kf;
-  kf.frame = frame->index;
-  kf.cam_from_world = frame->cam_from_world;
-  kf.features = frame->features;
-  kf.points.assign(kf.features.Size(), kNoPoint);
-  const int id = static_cast<int>(map_.keyframes.size());
-  map_.keyframes.push_back(std::move(kf));
+  const int id = map_.AddKeyFrame(frame->index, frame->cam_from_world, frame->features);
   // Matched points (outliers too: bundle adjustment decides about them, as ORB-SLAM2).
   for (int i = 0; i < frame->features.Size(); ++i)
     if (map_.Usable(frame->points[i])) map_.AddObservation(frame->points[i], id, i);
-  std::vector<std::pair<float, int>> by_depth;
-  for (int i = 0; i < frame->features.Size(); ++i)
-    if (frame->features.depth_m[i] > 0.0f) by_depth.emplace_back(frame->features.depth_m[i], i);
-  std::sort(by_depth.begin(), by_depth.end());
   int made = 0;
-  for (const auto& [z, i] : by_depth) {
+  for (const auto& [z, i] : KeypointsByDepth(frame->features)) {
     if (map_.keyframes[id].points[i] == kNoPoint) {
       frame->points[i] = AddPointFromDepth(id, i);
       frame->outliers[i] = 0;

@@ -54,6 +54,25 @@ std::vector<int> FrameFeatures::InArea(double x, double y, double radius_px, int
   return found;
 }
 
+std::vector<std::pair<float, int>> KeypointsByDepth(const FrameFeatures& f) {
+  std::vector<std::pair<float, int>> by_depth;
+  for (int i = 0; i < f.Size(); ++i)
+    if (f.depth_m[i] > 0.0f) by_depth.emplace_back(f.depth_m[i], i);
+  std::sort(by_depth.begin(), by_depth.end());
+  return by_depth;
+}
+
+int OrbMap::AddKeyFrame(int frame, const Eigen::Isometry3d& cam_from_world,
+                        const FrameFeatures& f) {
+  KeyFrame kf;
+  kf.frame = frame;
+  kf.cam_from_world = cam_from_world;
+  kf.features = f;
+  kf.points.assign(f.Size(), kNoPoint);
+  keyframes.push_back(std::move(kf));
+  return static_cast<int>(keyframes.size()) - 1;
+}
+
 void OrbMap::AddObservation(int p, int kf, int keypoint) {
   MapPoint& point = points[p];
   if (!point.observations.emplace(kf, keypoint).second) return;

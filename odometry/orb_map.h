@@ -8,6 +8,7 @@
 #pragma once
 
 #include <map>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -67,11 +68,17 @@ struct KeyFrame {
   Eigen::Vector3d Centre() const { return cam_from_world.inverse().translation(); }
 };
 
+// The keypoints of f with depth, nearest first (ties: lower index), as (depth, index).
+std::vector<std::pair<float, int>> KeypointsByDepth(const FrameFeatures& f);
+
 struct OrbMap {
   std::vector<KeyFrame> keyframes;
   std::vector<MapPoint> points;
   std::vector<double> level_scales;  // s^l.
 
+  // Appends a keyframe of input frame `frame` with features f, seeing no point yet; returns
+  // its index.
+  int AddKeyFrame(int frame, const Eigen::Isometry3d& cam_from_world, const FrameFeatures& f);
   // Records that keyframe kf's keypoint sees point p.
   void AddObservation(int p, int kf, int keypoint);
   // Removes it; a point left with observation_weight <= 2 becomes bad (and loses the rest).

@@ -62,13 +62,7 @@ bool OrbTracker::Initialise(TrackFrame* frame) {
   for (float z : frame->features.depth_m)
     with_depth += z > 0.0f;
   if (with_depth < kMinInitialPoints) return false;
-  KeyFrame kf;
-  kf.frame = frame->index;
-  kf.cam_from_world = frame->cam_from_world;
-  kf.features = frame->features;
-  kf.points.assign(kf.features.Size(), kNoPoint);
-  const int id = static_cast<int>(map_.keyframes.size());
-  map_.keyframes.push_back(std::move(kf));
+  const int id = map_.AddKeyFrame(frame->index, frame->cam_from_world, frame->features);
   for (int i = 0; i < frame->features.Size(); ++i)
     if (frame->features.depth_m[i] > 0.0f) frame->points[i] = AddPointFromDepth(id, i);
   first_kf_ = reference_kf_ = id;
@@ -96,13 +90,9 @@ void OrbTracker::UpdateLastFrame() {
   if (pose.reference >= 0)
     last_.cam_from_world = pose.cam_from_ref * map_.keyframes[pose.reference].cam_from_world;
   if (!initialised_ || last_kf_frame_ == last_.index) return;
-  std::vector<std::pair<float, int>> by_depth;
-  for (int i = 0; i < last_.features.Size(); ++i)
-    if (last_.features.depth_m[i] > 0.0f) by_depth.emplace_back(last_.features.depth_m[i], i);
-  std::sort(by_depth.begin(), by_depth.end());
   const Eigen::Isometry3d world_from_cam = last_.cam_from_world.inverse();
   int made = 0;
-  for (const auto& [z, i] : by_depth) {
+  for (const auto& [z, i] : KeypointsByDepth(last_.features)) {
     if (!map_.Usable(last_.points[i]) || map_.points[last_.points[i]].observations.empty()) {
       const OrbKeypoint& kp = last_.features.orb.keypoints[i];
       last_.points[i] = kTempPoint;

@@ -1,10 +1,10 @@
 // Unsharp masking of CIELAB L*; see unsharp_mask.h.
 //
 // Speed: the colour conversions dominate, so they run in float, with the sRGB decode from a
-// table when the value is an 8-bit code (PNG frames) and the encode from an interpolated table
-// (error < 2e-5, a hundredth of an 8-bit step). Only L* changes, and a* = 500 (f(X) - f(Y)),
-// b* = 200 (f(Y) - f(Z)) do not, so the sharpened f(X), f(Y), f(Z) are the input's shifted by
-// the same dL / 116: no cube root on the way back.
+// table when the value is an 8-bit code (PNG frames), and the cube root and the encode from
+// interpolated tables (errors < 2e-5, a hundredth of an 8-bit step). Only L* changes, and a* = 500
+// (f(X) - f(Y)), b* = 200 (f(Y) - f(Z)) do not, so the sharpened f(X), f(Y), f(Z) are the input's
+// shifted by the same dL / 116: no cube root on the way back.
 #include "odometry/unsharp_mask.h"
 
 #include <algorithm>
@@ -31,26 +31,30 @@ constexpr double kXyzToRgb[3][3] = {{3.2404542, -1.5371385, -0.4985314},
                                     {0.0556434, -0.2040259, 1.0572252}};
 constexpr double kEpsilon = 216.0 / 24389.0, kKappa = 24389.0 / 27.0;  // CIE 15:2004.
 
-// Cube root of t > 0 without libm's cbrtf (a third of the mask's time): an exponent-third
-// first guess from the float's bits (within 6 %), then two Halley steps
-// y <- y (y^3 + 2t) / (2y^3 + t), each cubing the relative error (to float rounding).
-float FastCbrt(float t) {
-  uint32_t bits;
-  std::memcpy(&bits, &t, sizeof(bits));
-  bits = bits / 3 + 709921077u;  // (127 - 127 / 3) << 23, tuned: the classic cbrt seed.
-  float y;
-  std::memcpy(&y, &bits, sizeof(y));
-  for (int i = 0; i < 2; ++i) {
-    const float y3 = y * y * y;
-    y *= (y3 + 2.0f * t) / (2.0f * y3 + t);
+// CIE f(t) = t^(1/3) above epsilon without libm's cbrtf (a third of the mask's time): linear
+// interpolation in a table over [epsilon, 1.25] (t = Y / Yn of in-gamut colours stays below
+// 1.09), error under 4e-6, cbrt beyond it.
+class LabFTable {
+ public:
+  LabFTable() {
+    for (int i = 0; i <= kSize; ++i)
+      table_[i] = static_cast<float>(std::cbrt(kLow + (kHigh - kLow) * i / kSize));
   }
-  return y;
-}
+  float operator()(float t) const {
+    if (t <= static_cast<float>(kEpsilon)) return (static_cast<float>(kKappa) * t + 16.0f) / 116.0f;
+    const float x = (t - kLow) * kScale;
+    if (x >= kSize) return std::cbrt(t);
+    const int i = static_cast<int>(x);
+    return table_[i] + (x - i) * (table_[i + 1] - table_[i]);
+  }
 
-float LabF(float t) {
-  return t > static_cast<float>(kEpsilon) ? FastCbrt(t)
-                                          : (static_cast<float>(kKappa) * t + 16.0f) / 116.0f;
-}
+ private:
+  static constexpr int kSize = 8192;
+  static constexpr float kLow = static_cast<float>(kEpsilon), kHigh = 1.25f;
+  static constexpr float kScale = kSize / (kHigh - kLow);
+  std::array<float, kSize + 1> table_;
+};
+
 float LabFInverse(float f) {
   const float t = f * f * f;
   return t > static_cast<float>(kEpsilon) ? t : (116.0f * f - 16.0f) / static_cast<float>(kKappa);
@@ -114,12 +118,13 @@ struct LabF3 {
   float fx, fy, fz;  // f(X / Xn), f(Y / Yn), f(Z / Zn); L* = 116 fy - 16.
 };
 
-LabF3 ToLabF(const float* srgb, const SrgbDecoder& decode, const Matrices& m) {
+LabF3 ToLabF(const float* srgb, const SrgbDecoder& decode, const LabFTable& lab_f,
+             const Matrices& m) {
   float lin[3], f[3];
   for (int c = 0; c < 3; ++c)
     lin[c] = decode(srgb[c]);
   for (int r = 0; r < 3; ++r)
-    f[r] = LabF(m.to_xyz[r][0] * lin[0] + m.to_xyz[r][1] * lin[1] + m.to_xyz[r][2] * lin[2]);
+    f[r] = lab_f(m.to_xyz[r][0] * lin[0] + m.to_xyz[r][1] * lin[1] + m.to_xyz[r][2] * lin[2]);
   return {f[0], f[1], f[2]};
 }
 
@@ -142,26 +147,41 @@ std::vector<float> GaussianKernel(double sigma) {
   return normalised;
 }
 
-// One separable pass along x or y with replicated borders; the interior runs without clamps.
-std::vector<float> Blur1D(const std::vector<float>& in, int width, int height,
-                          const std::vector<float>& k, bool along_x) {
+// Horizontal pass with replicated borders; the interior runs without clamps.
+std::vector<float> BlurRows(const std::vector<float>& in, int width, int height,
+                            const std::vector<float>& k) {
   const int half = static_cast<int>(k.size() / 2);
-  const int n = along_x ? width : height, lines = along_x ? height : width;
-  const size_t step = along_x ? 1 : width;
   std::vector<float> out(in.size());
-  for (int line = 0; line < lines; ++line) {
-    const size_t base = along_x ? static_cast<size_t>(line) * width : line;
-    for (int x = 0; x < n; ++x) {
+  for (int y = 0; y < height; ++y) {
+    const float* row = &in[static_cast<size_t>(y) * width];
+    float* dst = &out[static_cast<size_t>(y) * width];
+    for (int x = 0; x < width; ++x) {
       float s = 0.0f;
-      if (x >= half && x < n - half) {
-        const float* src = &in[base + (x - half) * step];
+      if (x >= half && x < width - half) {
         for (size_t i = 0; i < k.size(); ++i)
-          s += k[i] * src[i * step];
+          s += k[i] * row[x - half + static_cast<int>(i)];
       } else {
         for (int i = -half; i <= half; ++i)
-          s += k[i + half] * in[base + std::clamp(x + i, 0, n - 1) * step];
+          s += k[i + half] * row[std::clamp(x + i, 0, width - 1)];
       }
-      out[base + x * step] = s;
+      dst[x] = s;
+    }
+  }
+  return out;
+}
+
+// Vertical pass with replicated borders, a whole row at a time (column walks miss the cache).
+std::vector<float> BlurColumns(const std::vector<float>& in, int width, int height,
+                               const std::vector<float>& k) {
+  const int half = static_cast<int>(k.size() / 2);
+  std::vector<float> out(in.size(), 0.0f);
+  for (int y = 0; y < height; ++y) {
+    float* dst = &out[static_cast<size_t>(y) * width];
+    for (int i = -half; i <= half; ++i) {
+      const float w = k[i + half];
+      const float* src = &in[static_cast<size_t>(std::clamp(y + i, 0, height - 1)) * width];
+      for (int x = 0; x < width; ++x)
+        dst[x] += w * src[x];
     }
   }
   return out;
@@ -195,33 +215,52 @@ double SrgbToLightness(double r, double g, double b) {
   return 116.0 * f - 16.0;
 }
 
-Image UnsharpMask(const Image& srgb, const UnsharpOptions& options) {
+namespace {
+
+// The mask's per-pixel work, the result handed pixel by pixel to put(p, rgb).
+template <typename Put>
+void Sharpen(const Image& srgb, const UnsharpOptions& options, Put put) {
   options.Check();
   Ensure(srgb.channels == 3, "unsharp: expected a 3-channel sRGB image, got " +
                                  std::to_string(srgb.channels) + " channels");
   const size_t n = srgb.PixelCount();
   const SrgbDecoder decode;
+  const LabFTable lab_f;
   const Matrices m;
   std::vector<LabF3> lab(n);
   std::vector<float> lightness(n);
   for (size_t p = 0; p < n; ++p) {
-    lab[p] = ToLabF(&srgb.pixels[3 * p], decode, m);
+    lab[p] = ToLabF(&srgb.pixels[3 * p], decode, lab_f, m);
     lightness[p] = 116.0f * lab[p].fy - 16.0f;
   }
   const std::vector<float> k = GaussianKernel(options.radius);
-  const std::vector<float> blurred = Blur1D(Blur1D(lightness, srgb.width, srgb.height, k, true),
-                                            srgb.width, srgb.height, k, false);
+  const std::vector<float> blurred =
+      BlurColumns(BlurRows(lightness, srgb.width, srgb.height, k), srgb.width, srgb.height, k);
   const SrgbEncoder encode;
   const float amount = static_cast<float>(options.amount);
-  Image out(srgb.width, srgb.height, 3);
   for (size_t p = 0; p < n; ++p) {
     const float sharp =
         std::clamp(lightness[p] + amount * (lightness[p] - blurred[p]), 0.0f, 100.0f);
     const float shift = (sharp - lightness[p]) / 116.0f;
-    FromLabF({lab[p].fx + shift, lab[p].fy + shift, lab[p].fz + shift}, encode, m,
-             &out.pixels[3 * p]);
+    float rgb[3];
+    FromLabF({lab[p].fx + shift, lab[p].fy + shift, lab[p].fz + shift}, encode, m, rgb);
+    put(p, rgb);
   }
+}
+
+}  // namespace
+
+Image UnsharpMask(const Image& srgb, const UnsharpOptions& options) {
+  Image out(srgb.width, srgb.height, 3);
+  Sharpen(srgb, options,
+          [&](size_t p, const float* rgb) { std::copy(rgb, rgb + 3, &out.pixels[3 * p]); });
   return out;
+}
+
+std::vector<uint8_t> UnsharpLuma(const Image& srgb, const UnsharpOptions& options) {
+  std::vector<uint8_t> luma(srgb.PixelCount());
+  Sharpen(srgb, options, [&](size_t p, const float* rgb) { luma[p] = LumaCode(rgb); });
+  return luma;
 }
 
 }  // namespace codedvo::odometry

@@ -7,7 +7,10 @@
 // result is clipped to [0, 1].
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include "core/image.h"
 #include "core/option_table.h"
@@ -30,5 +33,16 @@ double SrgbToLightness(double r, double g, double b);
 // srgb (3 channels, sRGB-encoded values in [0, 1]) sharpened as above. Throws unless srgb has 3
 // channels and options pass Check.
 Image UnsharpMask(const Image& srgb, const UnsharpOptions& options);
+
+// The 8-bit Rec. 601 luma (LumaCode) of UnsharpMask(srgb, options), row-major, without making
+// the sharpened colour image: what the trackers read.
+std::vector<uint8_t> UnsharpLuma(const Image& srgb, const UnsharpOptions& options);
+
+// round(255 (0.299 r + 0.587 g + 0.114 b)) of sRGB-encoded rgb in [0, 1], clamped: the grey
+// level cv::cvtColor and ORB-SLAM2 give a colour pixel.
+inline uint8_t LumaCode(const float* rgb) {
+  const double luma = 0.299 * rgb[0] + 0.587 * rgb[1] + 0.114 * rgb[2];
+  return static_cast<uint8_t>(std::clamp(std::lround(255.0 * luma), 0L, 255L));
+}
 
 }  // namespace codedvo::odometry

@@ -359,6 +359,30 @@ TEST(UnsharpMask, MatchesTheHandComputedKernel) {
   EXPECT_NEAR(out.At(3, 3, 0), out.At(3, 3, 2), 1e-4);  // Still grey: a*, b* untouched.
 }
 
+// The luma form is the luma of the colour form, code for code, on a textured colour image; with
+// amount 0 the mask gives the input back (the conversion tables' error is far below a code).
+TEST(UnsharpMask, LumaFormAndIdentityAgreeWithTheColourForm) {
+  Image img(64, 48, 3);
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x)
+      for (int c = 0; c < 3; ++c)
+        img.At(x, y, c) = ((x * 37 + y * 11 + c * 71 + (x * y) % 29) % 256) / 255.0f;
+  const Image colour = UnsharpMask(img, UnsharpOptions{});
+  const std::vector<uint8_t> luma = UnsharpLuma(img, UnsharpOptions{});
+  ASSERT_EQ(luma.size(), colour.PixelCount());
+  int differ = 0;
+  for (size_t p = 0; p < luma.size(); ++p)
+    differ += luma[p] != LumaCode(&colour.pixels[3 * p]);
+  EXPECT_EQ(differ, 0);
+  UnsharpOptions none;
+  none.amount = 0;
+  const Image same = UnsharpMask(img, none);
+  double worst = 0;
+  for (size_t i = 0; i < img.pixels.size(); ++i)
+    worst = std::max(worst, double{std::fabs(same.pixels[i] - img.pixels[i])});
+  EXPECT_LT(worst, 1e-4);  // A code is 3.9e-3.
+}
+
 TEST(UnsharpMask, BadOptionsNameTheField) {
   UnsharpOptions o;
   o.radius = 0;

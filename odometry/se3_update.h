@@ -1,0 +1,54 @@
+// Shared pieces of the odometry's two solvers (pose_optimizer.h, bundle_adjuster.h): the
+// left se(3) update of g2o's VertexSE3Expmap, T <- Exp(xi) T with xi = (omega, upsilon)
+// (Barfoot, "State Estimation for Robotics", 2017, eqs. 7.83-7.86: the rotation by Rodrigues'
+// formula, the translation through the left Jacobian V of SO(3)), and g2o's Huber kernel on
+// chi2 (delta^2 = the chi2 threshold, as ORB-SLAM2's Optimizer sets it). Internal to the
+// odometry.
+#pragma once
+
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+namespace codedvo::odometry {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+inline Eigen::Matrix3d Skew(const Eigen::Vector3d& w) {
+  Eigen::Matrix3d s;
+  s << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  return s;
+}
+
+// T <- Exp(xi) T. The rotation goes through a normalised quaternion so that many composed
+// updates stay orthonormal to rounding (as g2o's SE3Quat).
+inline Eigen::Isometry3d LeftUpdate(const Vector6d& xi, const Eigen::Isometry3d& pose) {
+  const Eigen::Vector3d omega = xi.head<3>();
+  const double theta2 = omega.squaredNorm(), theta = std::sqrt(theta2);
+  // Series below 1e-4 rad: the closed forms lose all digits there, the series none.
+  const bool small = theta < 1e-4;
+  const double half_sinc = small ? 0.5 - theta2 / 48 : std::sin(theta / 2) / theta;
+  const double b = small ? 0.5 - theta2 / 24 : (1 - std::cos(theta)) / theta2;
+  const double c = small ? 1.0 / 6 - theta2 / 120 : (theta - std::sin(theta)) / (theta2 * theta);
+  const Eigen::Quaterniond dq(std::cos(theta / 2), half_sinc * omega.x(), half_sinc * omega.y(),
+                              half_sinc * omega.z());
+  const Eigen::Matrix3d w = Skew(omega);
+  const Eigen::Matrix3d v = Eigen::Matrix3d::Identity() + b * w + c * w * w;
+  const Eigen::Quaterniond q = (dq * Eigen::Quaterniond(pose.linear())).normalized();
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = q.toRotationMatrix();
+  out.translation() = dq.toRotationMatrix() * pose.translation() + v * xi.tail<3>();
+  return out;
+}
+
+inline double HuberCost(double chi2, double delta) {
+  return chi2 <= delta * delta ? chi2 : 2 * delta * std::sqrt(chi2) - delta * delta;
+}
+
+// rho'(chi2): g2o scales the information by it (first-order IRLS, no rho'' term).
+inline double HuberWeight(double chi2, double delta) {
+  return chi2 <= delta * delta ? 1.0 : delta / std::sqrt(chi2);
+}
+
+}  // namespace codedvo::odometry
