@@ -106,7 +106,11 @@ void FillEmptyCells(const cv::Mat& image, int threshold, std::vector<cv::KeyPoin
     }
 }
 
-std::vector<cv::KeyPoint> DetectCorners(const cv::Mat& image, const OrbOptions& o) {
+// Corners of one level: FAST at fast_threshold, then min_fast_threshold in empty cells, then,
+// only while the level is still short of its `target` corners, lowest_fast_threshold in the
+// cells still empty (on a textured image that pass would only add noise corners on plain walls:
+// it cost the builtin corridor 21 -> 37 mm ATE; coded frames need it).
+std::vector<cv::KeyPoint> DetectCorners(const cv::Mat& image, const OrbOptions& o, int target) {
   // Room for a corner per 16 pixels, about what rich textures give: cv::FAST pushes back one by
   // one, and the regrowing showed in profiles.
   std::vector<cv::KeyPoint> corners;
@@ -117,7 +121,7 @@ std::vector<cv::KeyPoint> DetectCorners(const cv::Mat& image, const OrbOptions& 
   for (cv::KeyPoint& kp : corners)
     kp.pt += cv::Point2f(m, m);
   FillEmptyCells(image, o.min_fast_threshold, &corners);
-  if (o.lowest_fast_threshold < o.min_fast_threshold)
+  if (o.lowest_fast_threshold < o.min_fast_threshold && static_cast<int>(corners.size()) < target)
     FillEmptyCells(image, o.lowest_fast_threshold, &corners);
   return corners;
 }
@@ -311,7 +315,7 @@ LevelFeatures ExtractLevel(const cv::Mat& image, int level, cv::Size level0, int
                            const OrbOptions& o, const std::vector<int>& half) {
   LevelFeatures out;
   if (image.empty() || target <= 0) return out;
-  std::vector<cv::KeyPoint> kps = Distribute(DetectCorners(image, o), image.size(), target);
+  std::vector<cv::KeyPoint> kps = Distribute(DetectCorners(image, o, target), image.size(), target);
   if (kps.empty()) return out;
   for (cv::KeyPoint& kp : kps)
     kp.angle = CentroidAngle(image, static_cast<int>(kp.pt.x), static_cast<int>(kp.pt.y), half);

@@ -5,8 +5,9 @@
 //   s^-l (the last level takes the rest);
 // - FAST-9 (Rosten and Drummond 2006) on a grid of ~30 px cells, threshold `fast_threshold`, and
 //   again at `min_fast_threshold` in cells where that finds nothing, so low-texture regions still
-//   get features, and (our addition) at `lowest_fast_threshold` in cells still empty: the coded
-//   images' PSFs (5-8 px RMS radius) leave almost no corner at 20 and few at 7;
+//   get features, and (our addition) at `lowest_fast_threshold` in cells still empty while the
+//   level has fewer corners than its share: the coded images' PSFs (5-8 px RMS radius) leave
+//   almost no corner at 20 and few at 7;
 // - the corners of each level spread over the image by a quadtree that keeps the strongest
 //   response per node until there are n_l nodes;
 // - orientation by the intensity centroid of a radius-15 disc (Rublee et al., "ORB", ICCV 2011),
@@ -36,8 +37,9 @@ struct OrbOptions {
   double scale_factor = 1.2;      // Scale between consecutive levels.
   int fast_threshold = 20;        // FAST threshold, grey levels.
   int min_fast_threshold = 7;     // FAST threshold in cells where fast_threshold finds nothing.
-  int lowest_fast_threshold = 3;  // Then in cells still empty (blurred images: coded frames);
-                                  // not below min_fast_threshold: no third pass.
+  int lowest_fast_threshold = 3;  // Then in cells still empty while a level has fewer corners
+                                  // than its share (blurred images: coded frames); not below
+                                  // min_fast_threshold: no third pass.
 
   // Throws naming the field for a bad value.
   void Check() const;

@@ -204,22 +204,35 @@ TEST(OrbFeatures, LowContrastCellsFallBackToTheMinThreshold) {
   EXPECT_GT(strict.keypoints.size(), 900u);  // The right half takes the whole share.
 }
 
-// Blurred images (coded frames) keep detail only a few grey levels deep: cells that FAST at 7
-// leaves empty are searched again at lowest_fast_threshold.
-TEST(OrbFeatures, FaintCellsFallBackToTheLowestThreshold) {
-  // Left half: grey levels within 6 of each other, below FAST at 7.
-  const GreyImage image = MakeImage(640, 480, [](int x, int y) {
+// Blurred images (coded frames) keep detail only a few grey levels deep: while a level is short
+// of its share after FAST at 7, its empty cells are searched again at lowest_fast_threshold. A
+// textured image, whose levels fill at 20 and 7, is left as it was.
+TEST(OrbFeatures, FaintImagesFallBackToTheLowestThreshold) {
+  // Grey levels within 6 of each other everywhere: below FAST at 7.
+  const GreyImage faint = MakeImage(
+      640, 480, [](int x, int y) { return 110.5 + 3 * std::clamp(3 * Texture(x, y), -1.0, 1.0); });
+  OrbOptions options;
+  EXPECT_GT(ExtractOrb(faint, options).keypoints.size(), 300u);
+  OrbOptions no_third = options;
+  no_third.lowest_fast_threshold = options.min_fast_threshold;
+  EXPECT_EQ(ExtractOrb(faint, no_third).keypoints.size(), 0u);
+  // Faint left half, textured right half: the right half fills every level's share at 20, so
+  // the faint cells are not searched (noise corners on plain walls cost ATE).
+  const GreyImage half = MakeImage(640, 480, [](int x, int y) {
     return x < 320 ? 110.5 + 3 * std::clamp(3 * Texture(x, y), -1.0, 1.0)
                    : 128 + 127 * Texture(x, y);
   });
-  auto left = [](const OrbFeatures& f) {
-    return std::count_if(f.keypoints.begin(), f.keypoints.end(),
-                         [](const OrbKeypoint& k) { return k.x < 256; });
-  };
-  OrbOptions options;
-  EXPECT_GT(left(ExtractOrb(image, options)), 100);
-  options.lowest_fast_threshold = options.min_fast_threshold;
-  EXPECT_EQ(left(ExtractOrb(image, options)), 0);
+  const OrbFeatures h = ExtractOrb(half, options);
+  EXPECT_EQ(std::count_if(h.keypoints.begin(), h.keypoints.end(),
+                          [](const OrbKeypoint& k) { return k.x < 300; }),
+            0);
+  const GreyImage rich = RichImage(640, 480);
+  const OrbFeatures a = ExtractOrb(rich, options), b = ExtractOrb(rich, no_third);
+  ASSERT_EQ(a.keypoints.size(), b.keypoints.size());
+  for (size_t i = 0; i < a.keypoints.size(); ++i) {
+    EXPECT_EQ(a.keypoints[i].x, b.keypoints[i].x);
+    EXPECT_EQ(a.descriptors[i], b.descriptors[i]);
+  }
 }
 
 TEST(OrbFeatures, ShiftedImageGivesShiftedKeypointsAndEqualDescriptors) {
