@@ -144,6 +144,9 @@ void OrbBackendOptions::Check() const {
   Ensure(min_motion_matches >= 3, "orb: min_motion_matches must be >= 3");
   Ensure(min_local_map_inliers >= 3, "orb: min_local_map_inliers must be >= 3");
   Ensure(max_frames_between_keyframes >= 1, "orb: max_frames_between_keyframes must be >= 1");
+  Ensure(min_frames_between_keyframes >= 0 &&
+             min_frames_between_keyframes <= max_frames_between_keyframes,
+         "orb: min_frames_between_keyframes must be in [0, max_frames_between_keyframes]");
   Ensure(max_local_keyframes >= 1, "orb: max_local_keyframes must be >= 1");
 }
 
@@ -164,7 +167,9 @@ OptionTable<OrbBackendOptions> OrbBackendOptions::Table() {
   t.Add("min_local_map_inliers", &O::min_local_map_inliers,
         "Local-map inliers below which tracking is lost");
   t.Add("max_frames_between_keyframes", &O::max_frames_between_keyframes,
-        "Largest gap between keyframes, frames");
+        "Gap after which a weak frame becomes a keyframe, frames");
+  t.Add("min_frames_between_keyframes", &O::min_frames_between_keyframes,
+        "Gap before which only a very weak frame becomes a keyframe, frames");
   t.Add("max_local_keyframes", &O::max_local_keyframes,
         "Covisible keyframes adjusted with each new keyframe");
   t.Add("local_bundle_adjustment", &O::local_bundle_adjustment,

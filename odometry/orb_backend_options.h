@@ -20,7 +20,9 @@ struct OrbBackendOptions {
   double local_window_px = 3.0;     // Search radius factor for local-map points.
   int min_motion_matches = 20;      // Fewer motion-model matches: try the keyframe.
   int min_local_map_inliers = 30;   // Fewer after the local map: tracking is lost.
-  int max_frames_between_keyframes = 30;  // A keyframe at least this often (ORB-SLAM2: fps).
+  int max_frames_between_keyframes = 30;  // After this gap a weak frame becomes a keyframe
+                                          // (ORB-SLAM2: fps).
+  int min_frames_between_keyframes = 0;   // Before this gap only a very weak one does.
   int max_local_keyframes = 20;           // Free keyframes in local bundle adjustment.
   bool local_bundle_adjustment = true;    // Refine keyframes and points at each keyframe.
 

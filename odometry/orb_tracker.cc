@@ -248,9 +248,14 @@ bool OrbTracker::NeedNewKeyFrame(const TrackFrame& frame) const {
   }
   const bool need_close = tracked_close < 100 && untracked_close > 70;
   const double ratio = keyframes < 2 ? 0.4 : 0.75;
-  const bool due = frame.index >= last_kf_frame_ + options_.max_frames_between_keyframes;
-  const bool weak = matches_inliers_ < ratio * reference_matches || need_close;
-  return (weak || due) && matches_inliers_ > 15;
+  // c1a: a keyframe is overdue; c1b: the minimum gap has passed (local mapping is idle);
+  // c1c: tracking is very weak; c2: weak enough to need one, with enough points to make one.
+  const bool c1a = frame.index >= last_kf_frame_ + options_.max_frames_between_keyframes;
+  const bool c1b = frame.index >= last_kf_frame_ + options_.min_frames_between_keyframes;
+  const bool c1c = matches_inliers_ < 0.25 * reference_matches || need_close;
+  const bool c2 =
+      (matches_inliers_ < ratio * reference_matches || need_close) && matches_inliers_ > 15;
+  return (c1a || c1b || c1c) && c2;
 }
 
 void OrbTracker::RecordPose(const TrackFrame& frame) {
