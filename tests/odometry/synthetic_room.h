@@ -78,35 +78,39 @@ inline double CastRoom(const Eigen::Isometry3d& world_from_cam, const Eigen::Vec
   return t;
 }
 
-// Row y of the frame. Colour: the mean of 4 x 4 sub-pixel samples (a camera's pixel integrates;
+// Row y of the frame. Colour: the mean of n x n sub-pixel samples (a camera's pixel integrates;
 // point samples of the texture would alias from frame to frame), rounded to 8 bits like the
 // PNGs the odometry reads. Depth: the pixel centre's planar z (d_cam has z = 1, so z is the
 // distance parameter).
 inline void RenderRoomRow(const Eigen::Isometry3d& world_from_cam, const Intrinsics& k, int y,
-                          RoomFrame* f) {
+                          int n, RoomFrame* f) {
+  const double step = 1.0 / n, first = -0.5 + 0.5 * step;
   for (int x = 0; x < k.width; ++x) {
     double grey = 0, sum = 0;
-    for (int sy = 0; sy < 4; ++sy)
-      for (int sx = 0; sx < 4; ++sx) {
-        const Eigen::Vector3d d((x - 0.375 + 0.25 * sx - k.cx) / k.fx,
-                                (y - 0.375 + 0.25 * sy - k.cy) / k.fy, 1.0);
+    for (int sy = 0; sy < n; ++sy)
+      for (int sx = 0; sx < n; ++sx) {
+        const Eigen::Vector3d d((x + first + step * sx - k.cx) / k.fx,
+                                (y + first + step * sy - k.cy) / k.fy, 1.0);
         CastRoom(world_from_cam, d, &grey);
         sum += grey;
       }
     const Eigen::Vector3d centre((x - k.cx) / k.fx, (y - k.cy) / k.fy, 1.0);
     f->depth_m.At(x, y) = static_cast<float>(CastRoom(world_from_cam, centre, &grey));
-    const float code = static_cast<float>(std::round(sum / 16 * 255.0) / 255.0);
+    const float code = static_cast<float>(std::round(sum / (n * n) * 255.0) / 255.0);
     for (int c = 0; c < 3; ++c)
       f->srgb.At(x, y, c) = code;
   }
 }
 
 // Rows are split over two threads; each pixel is computed alone, so the bytes do not change.
+// n x n samples per pixel: 4 x 4 at 160x120, where pixels are large; 2 x 2 is plenty at 640x480
+// and a quarter of the time (it matters under the sanitizers).
 inline RoomFrame RenderRoom(const Eigen::Isometry3d& world_from_cam, const Intrinsics& k) {
   RoomFrame f{Image(k.width, k.height, 3), Image(k.width, k.height, 1)};
+  const int n = k.width >= 640 ? 2 : 4;
   auto rows = [&](int first, int step) {
     for (int y = first; y < k.height; y += step)
-      RenderRoomRow(world_from_cam, k, y, &f);
+      RenderRoomRow(world_from_cam, k, y, n, &f);
   };
   std::thread other(rows, 1, 2);
   rows(0, 2);
