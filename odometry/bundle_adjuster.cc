@@ -40,11 +40,6 @@ constexpr double kMinDiagonal = 1e-6;
 constexpr double kFunctionTolerance = 1e-6;  // Relative cost decrease of a converged step.
 constexpr int kMaxTrials = 10;               // g2o's LM: rejected steps before a step gives up.
 
-struct Cost {
-  double value = 0;
-  int behind = 0;  // Active observations with depth <= 0: not in value, so a step may not add any.
-};
-
 // The LM over one problem; the phases of AdjustBundle call Optimize with their settings.
 class BundleSolver {
  public:
@@ -60,7 +55,6 @@ class BundleSolver {
   void BuildLayout();
   double Threshold(const BundleObservation& obs) const;
   Eigen::Vector3d Residual(const BundleObservation& obs, const Eigen::Vector3d& p) const;
-  Eigen::Matrix3d ResidualJacobian(const BundleObservation& obs, const Eigen::Vector3d& p) const;
   Cost EvaluateCost(const std::vector<Eigen::Isometry3d>& cams,
                     const std::vector<Eigen::Vector3d>& points) const;
   void Linearize();
@@ -145,27 +139,9 @@ double BundleSolver::Threshold(const BundleObservation& obs) const {
   return obs.right_u < 0 ? options_.chi2_mono : options_.chi2_stereo;
 }
 
-// r = prediction - keypoint at camera-frame point p (p.z() > 0); third row 0 without depth.
 Eigen::Vector3d BundleSolver::Residual(const BundleObservation& obs,
                                        const Eigen::Vector3d& p) const {
-  const double inv_z = 1.0 / p.z();
-  const double u = intrinsics_.fx * p.x() * inv_z + intrinsics_.cx;
-  const double v = intrinsics_.fy * p.y() * inv_z + intrinsics_.cy;
-  return {u - obs.pixel.x(), v - obs.pixel.y(),
-          obs.right_u < 0 ? 0.0 : u - bf_ * inv_z - obs.right_u};
-}
-
-// d r / d p.
-Eigen::Matrix3d BundleSolver::ResidualJacobian(const BundleObservation& obs,
-                                               const Eigen::Vector3d& p) const {
-  const double inv_z = 1.0 / p.z(), inv_z2 = inv_z * inv_z;
-  Eigen::Matrix3d j;
-  j.row(0) << intrinsics_.fx * inv_z, 0, -intrinsics_.fx * p.x() * inv_z2;
-  j.row(1) << 0, intrinsics_.fy * inv_z, -intrinsics_.fy * p.y() * inv_z2;
-  j.row(2) = j.row(0);
-  j(2, 2) += bf_ * inv_z2;  // d(-bf/z)/dz.
-  if (obs.right_u < 0) j.row(2).setZero();
-  return j;
+  return StereoResidual(obs.pixel, obs.right_u, p, intrinsics_, bf_);
 }
 
 Cost BundleSolver::EvaluateCost(const std::vector<Eigen::Isometry3d>& cams,
@@ -228,7 +204,7 @@ void BundleSolver::Linearize() {
 void BundleSolver::Accumulate(int index, const Eigen::Vector3d& p) {
   const BundleObservation& obs = problem_->observations[index];
   const Eigen::Vector3d r = Residual(obs, p);
-  const Eigen::Matrix3d jp = ResidualJacobian(obs, p);
+  const Eigen::Matrix3d jp = StereoResidualJacobian(obs.right_u, p, intrinsics_, bf_);
   double weight = obs.inv_sigma2;
   if (robust_) weight *= HuberWeight(obs.inv_sigma2 * r.squaredNorm(), std::sqrt(Threshold(obs)));
   const Eigen::Matrix3d m = weight * (jp.transpose() * jp);

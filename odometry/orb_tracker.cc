@@ -67,7 +67,6 @@ bool OrbTracker::Initialise(TrackFrame* frame) {
     if (frame->features.depth_m[i] > 0.0f) frame->points[i] = AddPointFromDepth(id, i);
   first_kf_ = reference_kf_ = id;
   last_kf_frame_ = frame->index;
-  local_keyframes_ = {id};
   recent_points_.clear();
   initialised_ = true;
   return true;
@@ -205,23 +204,23 @@ void OrbTracker::UpdateLocalMap(const TrackFrame& frame) {
       for (const auto& [kf, keypoint] : map_.points[frame.points[i]].observations)
         ++shared[kf];
   if (shared.empty()) return;
-  local_keyframes_.clear();
+  std::vector<int> local_keyframes;
   int best = 0;
   for (const auto& [kf, count] : shared) {
-    local_keyframes_.push_back(kf);
+    local_keyframes.push_back(kf);
     map_.keyframes[kf].local_frame = frame.index;
     if (count > best) best = count, reference_kf_ = kf;
   }
-  const size_t direct = local_keyframes_.size();
-  for (size_t j = 0; j < direct && local_keyframes_.size() < 80; ++j)
-    for (int neighbour : map_.BestCovisibles(local_keyframes_[j], 10)) {
+  const size_t direct = local_keyframes.size();
+  for (size_t j = 0; j < direct && local_keyframes.size() < 80; ++j)
+    for (int neighbour : map_.BestCovisibles(local_keyframes[j], 10)) {
       if (map_.keyframes[neighbour].local_frame == frame.index) continue;
       map_.keyframes[neighbour].local_frame = frame.index;
-      local_keyframes_.push_back(neighbour);
+      local_keyframes.push_back(neighbour);
       break;
     }
   local_points_.clear();
-  for (int kf : local_keyframes_)
+  for (int kf : local_keyframes)
     for (int p : map_.keyframes[kf].points)
       if (map_.Usable(p) && map_.points[p].local_map_frame != frame.index) {
         map_.points[p].local_map_frame = frame.index;

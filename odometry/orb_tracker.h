@@ -88,7 +88,9 @@ class OrbTracker {
   int first_kf_ = 0;  // First keyframe since the last restart (held in bundle adjustment).
   int last_kf_frame_ = -1;
   int matches_inliers_ = 0;
-  std::vector<int> local_keyframes_, local_points_, recent_points_;
+  // The local map's points of the last frame that shared points with the map (kept when a frame
+  // shares none, as ORB-SLAM2), and the points made since the last three keyframes.
+  std::vector<int> local_points_, recent_points_;
   std::vector<FramePose> poses_;
 };
 

@@ -39,26 +39,9 @@ struct Round {
   bool robust;
 };
 
-// r = prediction - keypoint at camera-frame point p (p.z() > 0); third row 0 without depth.
 Eigen::Vector3d Residual(const PoseObservation& obs, const Eigen::Vector3d& p, const Intrinsics& in,
                          double bf) {
-  const double inv_z = 1.0 / p.z();
-  const double u = in.fx * p.x() * inv_z + in.cx, v = in.fy * p.y() * inv_z + in.cy;
-  return {u - obs.pixel.x(), v - obs.pixel.y(),
-          obs.right_u < 0 ? 0.0 : u - bf * inv_z - obs.right_u};
-}
-
-// d r / d p.
-Eigen::Matrix3d ResidualJacobian(const PoseObservation& obs, const Eigen::Vector3d& p,
-                                 const Intrinsics& in, double bf) {
-  const double inv_z = 1.0 / p.z(), inv_z2 = inv_z * inv_z;
-  Eigen::Matrix3d j;
-  j.row(0) << in.fx * inv_z, 0, -in.fx * p.x() * inv_z2;
-  j.row(1) << 0, in.fy * inv_z, -in.fy * p.y() * inv_z2;
-  j.row(2) = j.row(0);
-  j(2, 2) += bf * inv_z2;  // d(-bf/z)/dz.
-  if (obs.right_u < 0) j.row(2).setZero();
-  return j;
+  return StereoResidual(obs.pixel, obs.right_u, p, in, bf);
 }
 
 double Chi2(const PoseObservation& obs, const Eigen::Vector3d& p, const Intrinsics& in, double bf) {
@@ -68,11 +51,6 @@ double Chi2(const PoseObservation& obs, const Eigen::Vector3d& p, const Intrinsi
 double Chi2Threshold(const PoseObservation& obs, const PoseOptimizerOptions& options) {
   return obs.right_u < 0 ? options.chi2_mono : options.chi2_stereo;
 }
-
-struct Cost {
-  double value = 0;
-  int behind = 0;  // Active observations with depth <= 0: not in value, so a step may not add any.
-};
 
 Cost EvaluateCost(const Round& round, const Eigen::Isometry3d& pose) {
   Cost cost;
@@ -105,7 +83,7 @@ NormalEquations Linearize(const Round& round, const Eigen::Isometry3d& pose) {
     const Eigen::Vector3d p = pose * obs.point_in_world;
     if (!(p.z() > 0)) continue;
     const Eigen::Vector3d r = Residual(obs, p, round.intrinsics, round.bf);
-    const Eigen::Matrix3d jp = ResidualJacobian(obs, p, round.intrinsics, round.bf);
+    const Eigen::Matrix3d jp = StereoResidualJacobian(obs.right_u, p, round.intrinsics, round.bf);
     Matrix36d j;
     j.leftCols<3>().noalias() = -jp * Skew(p);
     j.rightCols<3>() = jp;

@@ -1,4 +1,5 @@
-// Shared pieces of the odometry's two solvers (pose_optimizer.h, bundle_adjuster.h): the
+// Shared pieces of the odometry's two solvers (pose_optimizer.h, bundle_adjuster.h): the RGB-D
+// "stereo" reprojection residual r = (u - u_k, v - v_k, [u - bf/z - u_R]) and its Jacobian, the
 // left se(3) update of g2o's VertexSE3Expmap, T <- Exp(xi) T with xi = (omega, upsilon)
 // (Barfoot, "State Estimation for Robotics", 2017, eqs. 7.83-7.86: the rotation by Rodrigues'
 // formula, the translation through the left Jacobian V of SO(3)), and g2o's Huber kernel on
@@ -10,10 +11,40 @@
 
 #include <Eigen/Geometry>
 
+#include "odometry/intrinsics.h"
+
 namespace codedvo::odometry {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+// r = prediction - keypoint (pixel, right_u) at camera-frame point p (p.z() > 0); the third
+// row is 0 for a keypoint without depth (right_u < 0).
+inline Eigen::Vector3d StereoResidual(const Eigen::Vector2d& pixel, double right_u,
+                                      const Eigen::Vector3d& p, const Intrinsics& in, double bf) {
+  const double inv_z = 1.0 / p.z();
+  const double u = in.fx * p.x() * inv_z + in.cx, v = in.fy * p.y() * inv_z + in.cy;
+  return {u - pixel.x(), v - pixel.y(), right_u < 0 ? 0.0 : u - bf * inv_z - right_u};
+}
+
+// d StereoResidual / d p.
+inline Eigen::Matrix3d StereoResidualJacobian(double right_u, const Eigen::Vector3d& p,
+                                              const Intrinsics& in, double bf) {
+  const double inv_z = 1.0 / p.z(), inv_z2 = inv_z * inv_z;
+  Eigen::Matrix3d j;
+  j.row(0) << in.fx * inv_z, 0, -in.fx * p.x() * inv_z2;
+  j.row(1) << 0, in.fy * inv_z, -in.fy * p.y() * inv_z2;
+  j.row(2) = j.row(0);
+  j(2, 2) += bf * inv_z2;  // d(-bf/z)/dz.
+  if (right_u < 0) j.row(2).setZero();
+  return j;
+}
+
+// A solver's cost at an estimate.
+struct Cost {
+  double value = 0;
+  int behind = 0;  // Active observations with depth <= 0: not in value, so a step may not add any.
+};
 
 inline Eigen::Matrix3d Skew(const Eigen::Vector3d& w) {
   Eigen::Matrix3d s;
