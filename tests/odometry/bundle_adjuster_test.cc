@@ -16,34 +16,17 @@
 #include <vector>
 
 #include "core/error.h"
+#include "tests/odometry/solver_test_util.h"
 
 namespace codedvo::odometry {
 namespace {
 
-constexpr double kFocal = 480;
-constexpr double kBf = 0.08 * kFocal;
-constexpr double kScale = 1.2;  // ORB pyramid scale: sigma of level l is kScale^l pixels.
-constexpr double kPi = 3.14159265358979323846;
-
-Intrinsics TestIntrinsics() {
-  Intrinsics in;
-  in.width = 640;
-  in.height = 480;
-  in.fx = in.fy = kFocal;
-  in.cx = 319.5;
-  in.cy = 239.5;
-  return in;
-}
-
-Eigen::Isometry3d MakePose(const Eigen::Vector3d& rotation_vector,
-                           const Eigen::Vector3d& translation) {
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  if (rotation_vector.norm() > 0)
-    pose.linear() =
-        Eigen::AngleAxisd(rotation_vector.norm(), rotation_vector.normalized()).toRotationMatrix();
-  pose.translation() = translation;
-  return pose;
-}
+using testing::kBf;
+using testing::kFocal;
+using testing::kPi;
+using testing::kScale;
+using testing::MakePose;
+using testing::TestIntrinsics;
 
 Eigen::Vector3d RandomDirection(std::mt19937& rng) {
   std::normal_distribution<double> gauss(0, 1);
