@@ -179,11 +179,15 @@ void RunOdometryCommand(const OdometryFlags& f, const CommandContext& context) {
                   {"tracked_fraction", static_cast<double>(r.tracked) / r.frames},
                   {"losses", r.losses},
                   {"keyframes", r.keyframes},
+                  {"culled_keyframes", r.culled_keyframes},
+                  {"triangulated_points", r.triangulated_points},
                   {"seconds", r.seconds},
                   {"fps", fps}};
   if (r.tracking_seconds > 0) {
     record.stats["tracking_seconds"] = r.tracking_seconds;
     record.stats["track_fps"] = r.frames / r.tracking_seconds;
+    record.stats["mapping_seconds"] = r.mapping_seconds;
+    record.stats["track_map_fps"] = r.frames / (r.tracking_seconds + r.mapping_seconds);
   }
   WriteRunRecord(RecordPathFor(f.out), context.command_line, record);
   if (!f.quiet)

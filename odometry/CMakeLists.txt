@@ -2,6 +2,6 @@
 # Uses only core; OpenCV (core, features2d, rgbd) stays inside the .cc files.
 codedvo_library(codedvo_odometry
   SOURCES bundle_adjuster.cc depth_filter.cc frame_reader.cc odometry.cc orb_features.cc
-    orb_local_mapping.cc orb_map.cc orb_matcher.cc orb_tracker.cc pose_optimizer.cc unsharp_mask.cc
+    orb_local_mapping.cc orb_map.cc orb_matcher.cc orb_new_points.cc orb_tracker.cc pose_optimizer.cc unsharp_mask.cc
   DEPS codedvo_core Eigen3::Eigen
   PRIVATE_DEPS codedvo_opencv_rgbd)

@@ -174,6 +174,8 @@ OptionTable<OrbBackendOptions> OrbBackendOptions::Table() {
         "Covisible keyframes adjusted with each new keyframe");
   t.Add("local_bundle_adjustment", &O::local_bundle_adjustment,
         "Refine the local keyframes and points at each keyframe");
+  t.Add("cull_keyframes", &O::cull_keyframes,
+        "Cull keyframes whose close points three other keyframes see");
   return t;
 }
 
@@ -280,6 +282,10 @@ OdometryResult RunOrb(const std::vector<FrameFiles>& frames, const Intrinsics& i
   for (size_t i = 0; i < frames.size(); ++i)
     result.trajectory.poses.push_back(MakeStampedPose(frames[i].timestamp_s, poses[i]));
   result.keyframes = tracker.KeyFrames();
+  result.culled_keyframes = tracker.CulledKeyFrames();
+  result.triangulated_points = tracker.TriangulatedPoints();
+  result.mapping_seconds = tracker.MappingSeconds();
+  result.tracking_seconds -= result.mapping_seconds;
   return result;
 }
 

@@ -80,9 +80,13 @@ struct OdometryResult {
   int tracked = 0;    // Frames tracked (the first counts).
   int losses = 0;     // Frames where tracking failed (prediction kept; orb: the map restarts).
   int keyframes = 0;  // orb: keyframes made (0 for dense).
-  double tracking_seconds = 0.0;  // orb: feature extraction, tracking and local mapping summed
-                                  // over the frames, without reading and preprocessing (what
-                                  // ORB-SLAM2 times as TrackRGBD, its local mapping aside).
+  int culled_keyframes = 0;       // orb: of those, culled as redundant.
+  int triangulated_points = 0;    // orb: map points made from matches between keyframes.
+  double tracking_seconds = 0.0;  // orb: feature extraction and tracking (keyframe insertion
+                                  // included) summed over the frames, without reading,
+                                  // preprocessing and local mapping: what ORB-SLAM2 times as
+                                  // TrackRGBD, its local mapping running on another thread.
+  double mapping_seconds = 0.0;   // orb: local mapping, run inline after each keyframe.
   double seconds = 0.0;           // Wall time, reading and preprocessing included.
 };
 

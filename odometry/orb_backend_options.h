@@ -25,6 +25,7 @@ struct OrbBackendOptions {
   int min_frames_between_keyframes = 0;   // Before this gap only a very weak one does.
   int max_local_keyframes = 20;           // Free keyframes in local bundle adjustment.
   bool local_bundle_adjustment = true;    // Refine keyframes and points at each keyframe.
+  bool cull_keyframes = true;             // Cull keyframes whose close points others see.
 
   // Throws naming the field for a bad value.
   void Check() const;

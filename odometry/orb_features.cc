@@ -395,6 +395,11 @@ OrbFeatures ExtractOrb(const GreyImage& image, const OrbOptions& options) {
   return result;
 }
 
+// The POPCNT instruction where the CPU has it (chosen once at load time): without -mpopcnt,
+// __builtin_popcountll is a libgcc call, and matching spends a tenth of its time there.
+#if defined(__x86_64__) && defined(__linux__)
+__attribute__((target_clones("popcnt", "default")))
+#endif
 int HammingDistance(const OrbDescriptor& a, const OrbDescriptor& b) {
   int bits = 0;
   for (size_t i = 0; i < a.size(); ++i)

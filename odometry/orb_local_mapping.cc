@@ -2,6 +2,7 @@
 // LocalMapping: point culling, neighbour fusion, local bundle adjustment), run inline after
 // the tracking of the frame that made the keyframe; see orb_tracker.h.
 #include <algorithm>
+#include <chrono>
 #include <set>
 #include <utility>
 
@@ -49,7 +50,10 @@ int OrbTracker::CreateKeyFrame(TrackFrame* frame) {
   }
   reference_kf_ = id;
   last_kf_frame_ = frame->index;
+  const auto start = std::chrono::steady_clock::now();
   ProcessNewKeyFrame(id);
+  mapping_seconds_ +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return id;
 }
 
@@ -58,8 +62,10 @@ void OrbTracker::ProcessNewKeyFrame(int kf) {
     if (map_.Usable(p)) map_.UpdatePoint(p);
   map_.UpdateConnections(kf);
   CullRecentPoints(kf);
+  CreateNewMapPoints(kf);
   FuseWithNeighbours(kf);
   if (options_.local_bundle_adjustment) LocalBundleAdjustment(kf);
+  if (options_.cull_keyframes) CullKeyFrames(kf);
 }
 
 // Recent points found in under a quarter of the frames that should have seen them, or seen
@@ -157,6 +163,18 @@ void OrbTracker::LocalBundleAdjustment(int kf) {
       map_.EraseObservation(observed[o].first, observed[o].second);
   for (int p : points)
     if (map_.Usable(p)) map_.UpdatePoint(p);
+}
+
+// kf's covisible keyframes (not the first since the restart) that OrbMap::IsRedundant finds
+// redundant are culled; their poses follow their strongest neighbour (ORB-SLAM2's
+// KeyFrameCulling, which uses the spanning-tree parent).
+void OrbTracker::CullKeyFrames(int kf) {
+  for (int c : map_.BestCovisibles(kf, -1)) {
+    if (c == first_kf_ || !map_.IsRedundant(c, options_.th_depth_m)) continue;
+    const std::vector<int> best = map_.BestCovisibles(c, 1);
+    map_.SetKeyFrameBad(c, best.empty() ? kf : best.front());
+    ++culled_keyframes_;
+  }
 }
 
 }  // namespace codedvo::odometry

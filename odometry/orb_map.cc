@@ -76,6 +76,7 @@ int OrbMap::AddKeyFrame(int frame, const Eigen::Isometry3d& cam_from_world,
 void OrbMap::AddObservation(int p, int kf, int keypoint) {
   MapPoint& point = points[p];
   if (!point.observations.emplace(kf, keypoint).second) return;
+  point.descriptor_stale = true;
   point.observation_weight += keyframes[kf].features.right_u[keypoint] >= 0 ? 2 : 1;
   keyframes[kf].points[keypoint] = p;
 }
@@ -88,6 +89,7 @@ void OrbMap::EraseObservation(int p, int kf) {
   point.observation_weight -= keyframe.features.right_u[it->second] >= 0 ? 2 : 1;
   keyframe.points[it->second] = kNoPoint;
   point.observations.erase(it);
+  point.descriptor_stale = true;
   if (point.observation_weight <= 2) SetBad(p);
 }
 
@@ -118,12 +120,9 @@ void OrbMap::Replace(int p, int q) {
 void OrbMap::UpdatePoint(int p) {
   MapPoint& point = points[p];
   if (point.bad || point.observations.empty()) return;
-  std::vector<const OrbDescriptor*> descriptors;
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-  for (const auto& [kf, keypoint] : point.observations) {
-    descriptors.push_back(&keyframes[kf].features.orb.descriptors[keypoint]);
+  for (const auto& [kf, keypoint] : point.observations)
     normal += (point.position - keyframes[kf].Centre()).normalized();
-  }
   point.normal = normal.normalized();
   // The reference is the first keyframe that sees it, as ORB-SLAM2.
   const auto& [ref_kf, ref_keypoint] = *point.observations.begin();
@@ -131,19 +130,73 @@ void OrbMap::UpdatePoint(int p) {
   const int level = keyframes[ref_kf].features.orb.keypoints[ref_keypoint].level;
   point.max_distance_m = distance * level_scales[level];
   point.min_distance_m = point.max_distance_m / level_scales.back();
+  if (point.descriptor_stale) UpdateDescriptor(p);
+}
+
+void OrbMap::UpdateDescriptor(int p) {
+  MapPoint& point = points[p];
+  std::vector<const OrbDescriptor*> descriptors;
+  for (const auto& [kf, keypoint] : point.observations)
+    descriptors.push_back(&keyframes[kf].features.orb.descriptors[keypoint]);
   const size_t n = descriptors.size();
+  std::vector<int> distances(n * n);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j)
+      distances[i * n + j] = distances[j * n + i] =
+          HammingDistance(*descriptors[i], *descriptors[j]);
   int best_median = 257;
   for (size_t i = 0; i < n; ++i) {
-    std::vector<int> distances;
-    for (size_t j = 0; j < n; ++j)
-      distances.push_back(HammingDistance(*descriptors[i], *descriptors[j]));
-    std::nth_element(distances.begin(), distances.begin() + (n - 1) / 2, distances.end());
-    const int median = distances[(n - 1) / 2];
+    const auto row = distances.begin() + static_cast<std::ptrdiff_t>(i * n);
+    std::nth_element(row, row + (n - 1) / 2, row + static_cast<std::ptrdiff_t>(n));
+    const int median = row[(n - 1) / 2];
     if (median < best_median) {
       best_median = median;
       point.descriptor = *descriptors[i];
     }
   }
+  point.descriptor_stale = false;
+}
+
+bool OrbMap::IsRedundant(int kf, double th_depth_m) const {
+  constexpr int kMinOtherObservations = 3;
+  const KeyFrame& keyframe = keyframes[kf];
+  int counted = 0, redundant = 0;
+  for (int i = 0; i < keyframe.features.Size(); ++i) {
+    const int p = keyframe.points[i];
+    const float z = keyframe.features.depth_m[i];
+    if (!Usable(p) || z <= 0.0f || z > th_depth_m) continue;
+    ++counted;
+    // ORB-SLAM2 looks further only at points with more than three (weighted) observations.
+    if (points[p].observation_weight <= kMinOtherObservations) continue;
+    const int level = keyframe.features.orb.keypoints[i].level;
+    int others = 0;
+    for (const auto& [other, keypoint] : points[p].observations) {
+      if (other == kf) continue;
+      others += keyframes[other].features.orb.keypoints[keypoint].level <= level + 1;
+      if (others >= kMinOtherObservations) break;
+    }
+    redundant += others >= kMinOtherObservations;
+  }
+  return redundant > 0.9 * counted;
+}
+
+void OrbMap::SetKeyFrameBad(int kf, int parent) {
+  KeyFrame& keyframe = keyframes[kf];
+  for (int p : std::vector<int>(keyframe.points))
+    if (Usable(p)) EraseObservation(p, kf);
+  for (const auto& [other, weight] : keyframe.covisibility)
+    keyframes[other].covisibility.erase(kf);
+  keyframe.covisibility.clear();
+  keyframe.bad = true;
+  keyframe.parent = parent;
+  keyframe.cam_from_parent = keyframe.cam_from_world * keyframes[parent].cam_from_world.inverse();
+}
+
+Eigen::Isometry3d OrbMap::KeyFrameCamFromWorld(int kf) const {
+  Eigen::Isometry3d cam_from_world = Eigen::Isometry3d::Identity();
+  for (; keyframes[kf].bad; kf = keyframes[kf].parent)
+    cam_from_world = cam_from_world * keyframes[kf].cam_from_parent;
+  return cam_from_world * keyframes[kf].cam_from_world;
 }
 
 void OrbMap::UpdateConnections(int kf) {

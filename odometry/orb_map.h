@@ -52,7 +52,8 @@ struct MapPoint {
   std::map<int, int> observations;                     // Keyframe -> keypoint index.
   int observation_weight = 0;  // 2 per keypoint with depth, 1 without (ORB-SLAM2's count).
   int first_keyframe = 0;
-  int visible = 1, found = 1;  // Frames it was predicted in view / matched in.
+  bool descriptor_stale = true;  // Observations changed since the descriptor was chosen.
+  int visible = 1, found = 1;    // Frames it was predicted in view / matched in.
   bool bad = false;
   int last_seen_frame = -1;  // Frame in which it was last matched or tested.
   int local_map_frame = -1;  // Frame for which it was last added to the local map.
@@ -65,6 +66,9 @@ struct KeyFrame {
   std::vector<int> points;          // Per keypoint: map point index or kNoPoint.
   std::map<int, int> covisibility;  // Keyframe -> shared points (>= kCovisibilityMinShared).
   int local_frame = -1;             // Frame for which it was last added to the local map.
+  bool bad = false;                 // Culled as redundant: it sees no point and has no edge.
+  int parent = -1;                  // Culled: the keyframe its pose now follows.
+  Eigen::Isometry3d cam_from_parent = Eigen::Isometry3d::Identity();  // Fixed at culling.
   Eigen::Vector3d Centre() const { return cam_from_world.inverse().translation(); }
 };
 
@@ -87,9 +91,20 @@ struct OrbMap {
   void SetBad(int p);
   // Moves p's observations to q (unless q is seen by the same keyframe) and flags p bad.
   void Replace(int p, int q);
-  // Recomputes p's descriptor (least median Hamming distance to the others), normal and
-  // distance range from its observations.
+  // Recomputes p's normal and distance range from its observations, and its descriptor (least
+  // median Hamming distance to the others) if they changed since.
   void UpdatePoint(int p);
+  // Recomputes p's descriptor only.
+  void UpdateDescriptor(int p);
+  // Whether over 90 % of the points of kf's close keypoints (depth in (0, th_depth_m]) are
+  // each seen by at least three other keyframes at the same, a finer or the next coarser level
+  // (ORB-SLAM2's KeyFrameCulling test).
+  bool IsRedundant(int kf, double th_depth_m) const;
+  // Culls keyframe kf: erases its observations and edges; from then on its pose follows
+  // parent's, as it was at culling (ORB-SLAM2's KeyFrame::SetBadFlag).
+  void SetKeyFrameBad(int kf, int parent);
+  // The pose of keyframe kf, through its parents if it was culled.
+  Eigen::Isometry3d KeyFrameCamFromWorld(int kf) const;
   // Recomputes kf's covisibility edges (both directions).
   void UpdateConnections(int kf);
   // kf's neighbours by decreasing weight (ties: lower index first), at most n (n < 0: all).

@@ -259,4 +259,67 @@ int FuseIntoKeyFrame(int kf, const std::vector<int>& points, const Intrinsics& k
   return merges;
 }
 
+namespace {
+
+// The fundamental matrix taking kf1's pixels to epipolar lines in kf2's: F = K^-T [t]x R K^-1,
+// with (R, t) = cam2_from_cam1.
+Eigen::Matrix3d Fundamental(const KeyFrame& kf1, const KeyFrame& kf2, const Intrinsics& k) {
+  const Eigen::Isometry3d cam2_from_cam1 = kf2.cam_from_world * kf1.cam_from_world.inverse();
+  const Eigen::Vector3d t = cam2_from_cam1.translation();
+  Eigen::Matrix3d t_cross;
+  t_cross << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  Eigen::Matrix3d k_inv;
+  k_inv << 1 / k.fx, 0, -k.cx / k.fx, 0, 1 / k.fy, -k.cy / k.fy, 0, 0, 1;
+  return k_inv.transpose() * t_cross * cam2_from_cam1.linear() * k_inv;
+}
+
+// Squared distance, pixels^2, of (x, y) from the line l (a x + b y + c = 0).
+double LineDistance2(const Eigen::Vector3d& l, double x, double y) {
+  const double num = l.x() * x + l.y() * y + l.z();
+  return num * num / (l.x() * l.x() + l.y() * l.y());
+}
+
+}  // namespace
+
+std::vector<std::pair<int, int>> MatchForTriangulation(const KeyFrame& kf1, const KeyFrame& kf2,
+                                                       const Intrinsics& k, double window_px) {
+  const Eigen::Matrix3d f12 = Fundamental(kf1, kf2, k);
+  const Eigen::Isometry3d cam2_from_cam1 = kf2.cam_from_world * kf1.cam_from_world.inverse();
+  const FrameFeatures& f1 = kf1.features;
+  const FrameFeatures& f2 = kf2.features;
+  const auto& scales = f1.orb.level_scales;
+  std::vector<uint8_t> used(f2.Size(), 0);
+  std::vector<int> match_of(f1.Size(), -1);
+  RotationHistogram histogram;
+  for (int i = 0; i < f1.Size(); ++i) {
+    if (kf1.points[i] != kNoPoint || f1.depth_m[i] <= 0.0f) continue;
+    const OrbKeypoint& kp1 = f1.orb.keypoints[i];
+    const Eigen::Vector3d in_cam2 = cam2_from_cam1 * k.BackProject(kp1.x, kp1.y, f1.depth_m[i]);
+    if (in_cam2.z() <= 0) continue;
+    const Eigen::Vector2d px = k.Project(in_cam2);
+    if (!k.Contains(px)) continue;
+    const Eigen::Vector3d line = f12 * Eigen::Vector3d(kp1.x, kp1.y, 1.0);
+    int best = kMatchLow + 1, best_index = -1;
+    for (int j :
+         f2.InArea(px.x(), px.y(), window_px * scales[kp1.level], kp1.level - 1, kp1.level + 1)) {
+      if (used[j] || kf2.points[j] != kNoPoint) continue;
+      const OrbKeypoint& kp2 = f2.orb.keypoints[j];
+      const double s2 = scales[kp2.level];
+      if (LineDistance2(line, kp2.x, kp2.y) >= 3.84 * s2 * s2) continue;
+      const int distance = HammingDistance(f1.orb.descriptors[i], f2.orb.descriptors[j]);
+      if (distance < best) best = distance, best_index = j;
+    }
+    if (best_index < 0) continue;
+    used[best_index] = 1;
+    match_of[i] = best_index;
+    histogram.Add(kp1.angle_deg, f2.orb.keypoints[best_index].angle_deg, i);
+  }
+  for (int i : histogram.Rejected())
+    match_of[i] = -1;
+  std::vector<std::pair<int, int>> pairs;
+  for (int i = 0; i < f1.Size(); ++i)
+    if (match_of[i] >= 0) pairs.emplace_back(i, match_of[i]);
+  return pairs;
+}
+
 }  // namespace codedvo::odometry

@@ -7,6 +7,7 @@
 // best. Internal to the orb backend.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -74,5 +75,14 @@ int MatchKeyFrameByDescriptor(const KeyFrame& kf, const OrbMap& map, TrackFrame*
 // Fuse). Returns the number of merges.
 int FuseIntoKeyFrame(int kf, const std::vector<int>& points, const Intrinsics& k, double bf,
                      OrbMap* map);
+
+// Pairs (keypoint of kf1, keypoint of kf2), both without a map point, that see one scene point
+// (ORB-SLAM2's SearchForTriangulation, guided by kf1's depth where ORB-SLAM2 uses its bag of
+// words): kf1's keypoint, back-projected with its depth and projected into kf2, has kf2's
+// keypoint within window_px x its scale, at a level within one of it, with distance <=
+// kMatchLow, within the 95 % chi2 band of the epipolar line (3.84 sigma^2), the closest such,
+// each kf2 keypoint used once, rotation-consistent. Keypoints without depth are not matched.
+std::vector<std::pair<int, int>> MatchForTriangulation(const KeyFrame& kf1, const KeyFrame& kf2,
+                                                       const Intrinsics& k, double window_px);
 
 }  // namespace codedvo::odometry

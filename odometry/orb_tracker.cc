@@ -87,7 +87,7 @@ void OrbTracker::Restart() {
 void OrbTracker::UpdateLastFrame() {
   const FramePose& pose = poses_.back();
   if (pose.reference >= 0)
-    last_.cam_from_world = pose.cam_from_ref * map_.keyframes[pose.reference].cam_from_world;
+    last_.cam_from_world = pose.cam_from_ref * map_.KeyFrameCamFromWorld(pose.reference);
   if (!initialised_ || last_kf_frame_ == last_.index) return;
   const Eigen::Isometry3d world_from_cam = last_.cam_from_world.inverse();
   int made = 0;
@@ -285,7 +285,7 @@ std::vector<Eigen::Isometry3d> OrbTracker::WorldFromCams() const {
   for (const FramePose& pose : poses_) {
     const Eigen::Isometry3d cam_from_world =
         pose.reference < 0 ? pose.cam_from_ref
-                           : pose.cam_from_ref * map_.keyframes[pose.reference].cam_from_world;
+                           : pose.cam_from_ref * map_.KeyFrameCamFromWorld(pose.reference);
     out.push_back(cam_from_world.inverse());
   }
   return out;

@@ -9,8 +9,10 @@
 //    frame's points and their best covisible neighbours) and optimise again;
 // 3. insert a keyframe by ORB-SLAM2's rules (tracking weak against the reference keyframe, or
 //    too few close points tracked), with map points from the depth of its close keypoints;
-// 4. local mapping on each keyframe: cull recent points seen too rarely, fuse duplicates with
-//    the neighbours, local bundle adjustment (bundle_adjuster.h), erase outlier observations.
+// 4. local mapping on each keyframe: cull recent points seen too rarely, make points for its
+//    far keypoints matched in its neighbours (orb_new_points.cc), fuse duplicates with the
+//    neighbours, local bundle adjustment (bundle_adjuster.h), erase outlier observations,
+//    cull its neighbours whose close points are nearly all seen by three other keyframes.
 // When tracking fails the frame keeps the predicted pose and the map restarts from its depth.
 // Frame poses are stored relative to their reference keyframe, so later refinement of the
 // keyframes moves them too (as ORB-SLAM2's trajectory output). Internal to the odometry.
@@ -41,7 +43,13 @@ class OrbTracker {
 
   // The pose of every frame so far, camera-to-world, with the keyframes' refinements applied.
   std::vector<Eigen::Isometry3d> WorldFromCams() const;
+  // Keyframes made, and those of them culled as redundant.
   int KeyFrames() const { return static_cast<int>(map_.keyframes.size()); }
+  int CulledKeyFrames() const { return culled_keyframes_; }
+  // Map points made from matches between keyframes (orb_new_points.cc), culled ones included.
+  int TriangulatedPoints() const { return triangulated_points_; }
+  // Time spent in local mapping (what ORB-SLAM2 runs on its own thread), seconds.
+  double MappingSeconds() const { return mapping_seconds_; }
   int Restarts() const { return restarts_; }
 
  private:
@@ -69,8 +77,11 @@ class OrbTracker {
   int AddPointFromDepth(int kf, int keypoint);
   void ProcessNewKeyFrame(int kf);
   void CullRecentPoints(int kf);
+  // orb_new_points.cc: points for kf's keypoints matched in its neighbours; returns the count.
+  int CreateNewMapPoints(int kf);
   void FuseWithNeighbours(int kf);
   void LocalBundleAdjustment(int kf);
+  void CullKeyFrames(int kf);
 
   Intrinsics k_;
   OrbBackendOptions options_;
@@ -84,6 +95,9 @@ class OrbTracker {
   Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();  // cam_k from cam_{k-1}.
   int frames_ = 0;
   int restarts_ = 0;
+  int culled_keyframes_ = 0;
+  int triangulated_points_ = 0;
+  double mapping_seconds_ = 0.0;
   int reference_kf_ = -1;
   int first_kf_ = 0;  // First keyframe since the last restart (held in bundle adjustment).
   int last_kf_frame_ = -1;

@@ -228,6 +228,22 @@ TEST_F(OrbOdometryTest, TwentyPercentDepthOutliersDoNotBreakTracking) {
   EXPECT_LT(RmsTranslationError(r, gt_), 0.02);
 }
 
+// The room is 3.5 m deep, beyond the default ThDepth of 3 m: keyframes make points from depth
+// only for their 100 closest keypoints, and the others get theirs from matches between
+// keyframes. With ThDepth at 8 m every keypoint is close and gets its point from depth.
+TEST_F(OrbOdometryTest, FarKeypointsGetPointsFromMatchesBetweenKeyframes) {
+  OdometryOptions o = OrbOptionsFor(1);
+  const OdometryResult far = RunOdometry(frames_, Camera(), o, gt_[0]);
+  EXPECT_GE(far.triangulated_points, 40);
+  EXPECT_EQ(far.tracked, 20);
+  EXPECT_LT(RmsTranslationError(far, gt_), 0.01);
+  o.orb.th_depth_m = 8.0;
+  const OdometryResult close = RunOdometry(frames_, Camera(), o, gt_[0]);
+  EXPECT_LT(close.triangulated_points, 20);
+  EXPECT_EQ(close.tracked, 20);
+  EXPECT_LT(RmsTranslationError(close, gt_), 0.01);
+}
+
 // One and two threads (the next frame prepared in parallel) give the same bytes, run after run.
 TEST_F(OrbOdometryTest, TrajectoryBytesDoNotDependOnThreads) {
   const Intrinsics k = Camera();
