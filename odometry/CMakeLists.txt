@@ -5,3 +5,7 @@ codedvo_library(codedvo_odometry
     orb_local_mapping.cc orb_map.cc orb_matcher.cc orb_new_points.cc orb_tracker.cc pose_optimizer.cc unsharp_mask.cc
   DEPS codedvo_core Eigen3::Eigen
   PRIVATE_DEPS codedvo_opencv_rgbd)
+# The unsharp mask's colour loops vectorise only when sqrt need not set errno and a select may
+# evaluate both sides (a division the scalar code would skip): neither is used in that file.
+set_source_files_properties(unsharp_mask.cc PROPERTIES
+  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

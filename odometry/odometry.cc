@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <future>
 #include <limits>
+#include <optional>
 
 #include <opencv2/core.hpp>
 #include <opencv2/rgbd.hpp>
@@ -14,6 +14,7 @@
 #include "core/progress.h"
 #include "odometry/frame_reader.h"
 #include "odometry/orb_tracker.h"
+#include "odometry/prefetch_queue.h"
 
 namespace codedvo::odometry {
 namespace {
@@ -254,23 +255,22 @@ OrbInput PrepareOrbInput(const FrameFiles& files, const Intrinsics& k,
   return {std::move(features), std::move(input.depth_m), SecondsSince(start)};
 }
 
-// With two or more threads the next frame is prepared on a second thread while the tracker
-// works: the same computation in the same order, so the trajectory does not change.
+// With two or more threads the frames are read and their features extracted on a second
+// thread, up to kPrefetchFrames ahead (prefetch_queue.h): the same computation in the same
+// order, so the trajectory does not change.
+constexpr size_t kPrefetchFrames = 8;
+
 OdometryResult RunOrb(const std::vector<FrameFiles>& frames, const Intrinsics& intrinsics,
                       const OdometryOptions& options, const Eigen::Isometry3d& world_from_first,
                       const std::function<void(int, int)>& progress) {
   OdometryResult result;
-  OrbTracker tracker(intrinsics, options.orb, options.depth_outlier_deviation, world_from_first);
-  const bool pipelined = options.threads != 1;
-  std::future<OrbInput> next;
-  auto prepare = [&](size_t i) {
-    return std::async(pipelined ? std::launch::async : std::launch::deferred, PrepareOrbInput,
-                      std::cref(frames[i]), std::cref(intrinsics), std::cref(options));
-  };
-  next = prepare(0);
+  OrbTracker tracker(intrinsics, options.orb, options.depth_outlier_deviation, world_from_first,
+                     options.threads != 1);
+  const auto prepare = [&](size_t i) { return PrepareOrbInput(frames[i], intrinsics, options); };
+  std::optional<PrefetchQueue<OrbInput>> queue;
+  if (options.threads != 1) queue.emplace(frames.size(), kPrefetchFrames, prepare);
   for (size_t i = 0; i < frames.size(); ++i) {
-    OrbInput input = next.get();
-    if (i + 1 < frames.size()) next = prepare(i + 1);
+    OrbInput input = queue ? queue->Next() : prepare(i);
     const auto start = std::chrono::steady_clock::now();
     const bool ok = tracker.Track(std::move(input.features), input.depth_m);
     result.tracking_seconds += input.extract_seconds + SecondsSince(start);
@@ -278,6 +278,7 @@ OdometryResult RunOrb(const std::vector<FrameFiles>& frames, const Intrinsics& i
     result.losses += !ok;
     if (progress) progress(static_cast<int>(i) + 1, result.tracked);
   }
+  tracker.Flush();
   const std::vector<Eigen::Isometry3d> poses = tracker.WorldFromCams();
   for (size_t i = 0; i < frames.size(); ++i)
     result.trajectory.poses.push_back(MakeStampedPose(frames[i].timestamp_s, poses[i]));

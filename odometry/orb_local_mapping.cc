@@ -3,6 +3,8 @@
 // the tracking of the frame that made the keyframe; see orb_tracker.h.
 #include <algorithm>
 #include <chrono>
+#include <future>
+#include <memory>
 #include <set>
 #include <utility>
 
@@ -34,6 +36,7 @@ int OrbTracker::AddPointFromDepth(int kf, int keypoint) {
 // depth, the closest first, and at least kMinPointsPerKeyFrame of them (ORB-SLAM2's RGB-D
 // CreateNewKeyFrame). Then local mapping runs on it. Returns the keyframe's index.
 int OrbTracker::CreateKeyFrame(TrackFrame* frame) {
+  TimeMapping([this] { FinishLocalBundle(); });  // The previous keyframe's, before the map changes.
   const int id = map_.AddKeyFrame(frame->index, frame->cam_from_world, frame->features);
   // Matched points (outliers too: bundle adjustment decides about them, as ORB-SLAM2).
   for (int i = 0; i < frame->features.Size(); ++i)
@@ -50,10 +53,7 @@ int OrbTracker::CreateKeyFrame(TrackFrame* frame) {
   }
   reference_kf_ = id;
   last_kf_frame_ = frame->index;
-  const auto start = std::chrono::steady_clock::now();
-  ProcessNewKeyFrame(id);
-  mapping_seconds_ +=
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  TimeMapping([this, id] { ProcessNewKeyFrame(id); });
   return id;
 }
 
@@ -64,8 +64,10 @@ void OrbTracker::ProcessNewKeyFrame(int kf) {
   CullRecentPoints(kf);
   CreateNewMapPoints(kf);
   FuseWithNeighbours(kf);
-  if (options_.local_bundle_adjustment) LocalBundleAdjustment(kf);
-  if (options_.cull_keyframes) CullKeyFrames(kf);
+  if (options_.local_bundle_adjustment)
+    StartLocalBundle(kf);
+  else if (options_.cull_keyframes)
+    CullKeyFrames(kf);
 }
 
 // Recent points found in under a quarter of the frames that should have seen them, or seen
@@ -117,28 +119,45 @@ void OrbTracker::FuseWithNeighbours(int kf) {
 // Bundle adjustment of kf and its covisible keyframes (at most max_local_keyframes) over the
 // points they see, the other keyframes that see those points held fixed, and the first
 // keyframe since the last restart always held (it anchors the map). Outlier observations are
-// erased (ORB-SLAM2's LocalBundleAdjustment).
-void OrbTracker::LocalBundleAdjustment(int kf) {
+// erased (ORB-SLAM2's LocalBundleAdjustment). The problem is a copy of the map's state: it is
+// solved on a worker thread when the tracker has one, while the next frames are tracked
+// against the map as it was, and applied by FinishLocalBundle.
+void OrbTracker::StartLocalBundle(int kf) {
+  auto pending = std::make_unique<PendingBundle>();
+  BuildLocalBundle(kf, pending.get());
+  if (pending->problem.cam_from_world.size() < 2) {
+    if (options_.cull_keyframes) CullKeyFrames(kf);
+    return;
+  }
+  BundleProblem* problem = &pending->problem;
+  pending->outliers =
+      std::async(concurrent_mapping_ ? std::launch::async : std::launch::deferred,
+                 [problem, k = k_, bf = bf_] { return AdjustBundle(problem, k, bf, {}); });
+  pending->started_frame = frames_ - 1;
+  pending_bundle_ = std::move(pending);
+}
+
+void OrbTracker::BuildLocalBundle(int kf, PendingBundle* pending) const {
   std::vector<int> local = {kf};
   for (int n : map_.BestCovisibles(kf, options_.max_local_keyframes))
     local.push_back(n);
   if (local.size() < 2) return;
-  std::map<int, int> camera_of;  // Keyframe -> camera index in the problem.
-  BundleProblem problem;
+  pending->kf = kf;
+  std::map<int, int>& camera_of = pending->camera_of;
+  BundleProblem& problem = pending->problem;
   for (int k : local) {
     camera_of[k] = static_cast<int>(problem.cam_from_world.size());
     problem.cam_from_world.push_back(map_.keyframes[k].cam_from_world);
     problem.fixed.push_back(k == first_kf_);
   }
-  std::vector<int> points;
   std::set<int> in_problem;
   for (int k : local)
     for (int p : map_.keyframes[k].points)
-      if (map_.Usable(p) && in_problem.insert(p).second) points.push_back(p);
-  std::vector<std::pair<int, int>> observed;  // (point, keyframe) per observation.
-  for (size_t j = 0; j < points.size(); ++j) {
-    problem.point_in_world.push_back(map_.points[points[j]].position);
-    for (const auto& [k, keypoint] : map_.points[points[j]].observations) {
+      if (map_.Usable(p) && in_problem.insert(p).second) pending->points.push_back(p);
+  for (size_t j = 0; j < pending->points.size(); ++j) {
+    const MapPoint& point = map_.points[pending->points[j]];
+    problem.point_in_world.push_back(point.position);
+    for (const auto& [k, keypoint] : point.observations) {
       if (!camera_of.count(k)) {
         camera_of[k] = static_cast<int>(problem.cam_from_world.size());
         problem.cam_from_world.push_back(map_.keyframes[k].cam_from_world);
@@ -150,19 +169,30 @@ void OrbTracker::LocalBundleAdjustment(int kf) {
       problem.observations.push_back({camera_of[k], static_cast<int>(j),
                                       Eigen::Vector2d(kp.x, kp.y), f.right_u[keypoint],
                                       1.0 / (s * s)});
-      observed.emplace_back(points[j], k);
+      pending->observed.emplace_back(pending->points[j], k);
     }
   }
-  const std::vector<uint8_t> outlier = AdjustBundle(&problem, k_, bf_, BundleOptions{});
-  for (const auto& [k, camera] : camera_of)
+}
+
+// Waits for the pending adjustment, writes its keyframes and points into the map, erases its
+// outlier observations, then culls redundant keyframes around its keyframe. Tracking only
+// reads positions and counts between the start and here, so the indices still hold; a point
+// fused away since is bad and keeps no observation.
+void OrbTracker::FinishLocalBundle() {
+  if (!pending_bundle_) return;
+  const std::unique_ptr<PendingBundle> pending = std::move(pending_bundle_);
+  const std::vector<uint8_t> outlier = pending->outliers.get();
+  const BundleProblem& problem = pending->problem;
+  for (const auto& [k, camera] : pending->camera_of)
     if (!problem.fixed[camera]) map_.keyframes[k].cam_from_world = problem.cam_from_world[camera];
-  for (size_t j = 0; j < points.size(); ++j)
-    map_.points[points[j]].position = problem.point_in_world[j];
+  for (size_t j = 0; j < pending->points.size(); ++j)
+    map_.points[pending->points[j]].position = problem.point_in_world[j];
   for (size_t o = 0; o < outlier.size(); ++o)
-    if (outlier[o] && map_.Usable(observed[o].first))
-      map_.EraseObservation(observed[o].first, observed[o].second);
-  for (int p : points)
+    if (outlier[o] && map_.Usable(pending->observed[o].first))
+      map_.EraseObservation(pending->observed[o].first, pending->observed[o].second);
+  for (int p : pending->points)
     if (map_.Usable(p)) map_.UpdatePoint(p);
+  if (options_.cull_keyframes) CullKeyFrames(pending->kf);
 }
 
 // kf's covisible keyframes (not the first since the restart) that OrbMap::IsRedundant finds

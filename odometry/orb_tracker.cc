@@ -2,6 +2,7 @@
 #include "odometry/orb_tracker.h"
 
 #include <algorithm>
+#include <chrono>
 #include <utility>
 
 #include "odometry/pose_optimizer.h"
@@ -19,12 +20,14 @@ bool HasPoint(const TrackFrame& frame, int i) {
 }  // namespace
 
 OrbTracker::OrbTracker(const Intrinsics& intrinsics, const OrbBackendOptions& options,
-                       double depth_outlier_deviation, const Eigen::Isometry3d& world_from_first)
+                       double depth_outlier_deviation, const Eigen::Isometry3d& world_from_first,
+                       bool concurrent_mapping)
     : k_(intrinsics),
       options_(options),
       bf_(options.virtual_baseline_m * intrinsics.fx),
       depth_outlier_deviation_(depth_outlier_deviation),
-      first_cam_from_world_(world_from_first.inverse()) {
+      first_cam_from_world_(world_from_first.inverse()),
+      concurrent_mapping_(concurrent_mapping) {
   options_.Check();
   k_.Check();
 }
@@ -33,6 +36,8 @@ bool OrbTracker::Track(OrbFeatures features, const Image& depth_m) {
   if (map_.level_scales.empty()) map_.level_scales = features.level_scales;
   TrackFrame frame(frames_++, MakeFrameFeatures(std::move(features), depth_m, k_, bf_,
                                                 depth_outlier_deviation_));
+  if (pending_bundle_ && frame.index >= pending_bundle_->started_frame + kMaxBundleLagFrames)
+    TimeMapping([this] { FinishLocalBundle(); });
   if (has_last_) UpdateLastFrame();
   const Eigen::Isometry3d predicted =
       has_last_ ? velocity_ * last_.cam_from_world : first_cam_from_world_;
@@ -46,7 +51,10 @@ bool OrbTracker::Track(OrbFeatures features, const Image& depth_m) {
   } else {
     frame.cam_from_world = predicted;
     std::fill(frame.points.begin(), frame.points.end(), kNoPoint);
-    if (initialised_) Restart();
+    if (initialised_) {
+      TimeMapping([this] { FinishLocalBundle(); });
+      Restart();
+    }
     // The first frame counts as tracked: it defines the map.
     ok = Initialise(&frame) && frame.index == 0;
   }
@@ -228,9 +236,11 @@ void OrbTracker::UpdateLocalMap(const TrackFrame& frame) {
       }
 }
 
-// ORB-SLAM2's NeedNewKeyFrame for RGB-D with local mapping always idle (it runs inline):
-// insert when tracking is weak against the reference keyframe or too few close points are
-// tracked, and enough points are tracked to make a good keyframe.
+// ORB-SLAM2's NeedNewKeyFrame for RGB-D, local mapping busy while a bundle adjustment is
+// pending: insert when tracking is weak against the reference keyframe or too few close
+// points are tracked, and enough points are tracked to make a good keyframe; while mapping is
+// busy, only when a keyframe is overdue or tracking is very weak (ORB-SLAM2 then interrupts
+// its adjustment; here it is finished first).
 bool OrbTracker::NeedNewKeyFrame(const TrackFrame& frame) const {
   const int keyframes = static_cast<int>(map_.keyframes.size()) - first_kf_;
   const int min_weight = keyframes <= 2 ? 2 : 3;
@@ -247,14 +257,23 @@ bool OrbTracker::NeedNewKeyFrame(const TrackFrame& frame) const {
   }
   const bool need_close = tracked_close < 100 && untracked_close > 70;
   const double ratio = keyframes < 2 ? 0.4 : 0.75;
-  // c1a: a keyframe is overdue; c1b: the minimum gap has passed (local mapping is idle);
-  // c1c: tracking is very weak; c2: weak enough to need one, with enough points to make one.
+  // c1a: a keyframe is overdue; c1b: the minimum gap has passed and local mapping is idle (no
+  // bundle adjustment pending); c1c: tracking is very weak; c2: weak enough to need one, with
+  // enough points to make one.
   const bool c1a = frame.index >= last_kf_frame_ + options_.max_frames_between_keyframes;
-  const bool c1b = frame.index >= last_kf_frame_ + options_.min_frames_between_keyframes;
+  const bool c1b =
+      frame.index >= last_kf_frame_ + options_.min_frames_between_keyframes && !pending_bundle_;
   const bool c1c = matches_inliers_ < 0.25 * reference_matches || need_close;
   const bool c2 =
       (matches_inliers_ < ratio * reference_matches || need_close) && matches_inliers_ > 15;
   return (c1a || c1b || c1c) && c2;
+}
+
+void OrbTracker::TimeMapping(const std::function<void()>& work) {
+  const auto start = std::chrono::steady_clock::now();
+  work();
+  mapping_seconds_ +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 void OrbTracker::RecordPose(const TrackFrame& frame) {

@@ -1,10 +1,12 @@
 // Unsharp masking of CIELAB L*; see unsharp_mask.h.
 //
-// Speed: the colour conversions dominate, so they run in float, with the sRGB decode from a
-// table when the value is an 8-bit code (PNG frames), and the cube root and the encode from
-// interpolated tables (errors < 2e-5, a hundredth of an 8-bit step). Only L* changes, and a* = 500
-// (f(X) - f(Y)), b* = 200 (f(Y) - f(Z)) do not, so the sharpened f(X), f(Y), f(Z) are the input's
-// shifted by the same dL / 116: no cube root on the way back.
+// Speed: the colour conversions dominate, so they run in float, over blocks of pixels in loops
+// without tables or calls that the compiler vectorises: the cube root is a bit-level first
+// guess and three Newton steps (relative error ~1e-7), and the sRGB encode v^(1/2.4) is
+// c sqrt(sqrt(c)) with c = v^(1/3) (1/3 + 1/12 = 5/12). The sRGB decode is a table when the
+// value is an 8-bit code (PNG frames). Only L* changes, and a* = 500 (f(X) - f(Y)),
+// b* = 200 (f(Y) - f(Z)) do not, so the sharpened f(X), f(Y), f(Z) are the input's shifted by
+// the same dL / 116: no cube root on the way back but the encode's.
 #include "odometry/unsharp_mask.h"
 
 #include <algorithm>
@@ -31,31 +33,27 @@ constexpr double kXyzToRgb[3][3] = {{3.2404542, -1.5371385, -0.4985314},
                                     {0.0556434, -0.2040259, 1.0572252}};
 constexpr double kEpsilon = 216.0 / 24389.0, kKappa = 24389.0 / 27.0;  // CIE 15:2004.
 
-// CIE f(t) = t^(1/3) above epsilon without libm's cbrtf (a third of the mask's time): linear
-// interpolation in a table over [epsilon, 1.25] (t = Y / Yn of in-gamut colours stays below
-// 1.09), error under 4e-6, cbrt beyond it.
-class LabFTable {
- public:
-  LabFTable() {
-    for (int i = 0; i <= kSize; ++i)
-      table_[i] = static_cast<float>(std::cbrt(kLow + (kHigh - kLow) * i / kSize));
-  }
-  float operator()(float t) const {
-    if (t <= static_cast<float>(kEpsilon)) return (static_cast<float>(kKappa) * t + 16.0f) / 116.0f;
-    const float x = (t - kLow) * kScale;
-    if (x >= kSize) return std::cbrt(t);
-    const int i = static_cast<int>(x);
-    return table_[i] + (x - i) * (table_[i + 1] - table_[i]);
-  }
+// t^(1/3) for t >= 0 (0 gives ~1e-13): Kahan's first guess, the float's bits divided by 3 with
+// the exponent bias restored, then Newton's x <- (2 x + t / x^2) / 3.
+inline float CubeRoot(float t) {
+  uint32_t bits;
+  std::memcpy(&bits, &t, sizeof bits);
+  bits = bits / 3 + 709921077u;
+  float x;
+  std::memcpy(&x, &bits, sizeof x);
+  x = (2.0f * x + t / (x * x)) * (1.0f / 3.0f);
+  x = (2.0f * x + t / (x * x)) * (1.0f / 3.0f);
+  return (2.0f * x + t / (x * x)) * (1.0f / 3.0f);
+}
 
- private:
-  static constexpr int kSize = 8192;
-  static constexpr float kLow = static_cast<float>(kEpsilon), kHigh = 1.25f;
-  static constexpr float kScale = kSize / (kHigh - kLow);
-  std::array<float, kSize + 1> table_;
-};
+// CIE f(t): t^(1/3) above epsilon, the linear segment below.
+inline float LabF(float t) {
+  const float linear = (static_cast<float>(kKappa) * t + 16.0f) / 116.0f;
+  const float cube_root = CubeRoot(std::max(t, 0.0f));
+  return t > static_cast<float>(kEpsilon) ? cube_root : linear;
+}
 
-float LabFInverse(float f) {
+inline float LabFInverse(float f) {
   const float t = f * f * f;
   return t > static_cast<float>(kEpsilon) ? t : (116.0f * f - 16.0f) / static_cast<float>(kKappa);
 }
@@ -93,45 +91,53 @@ struct Matrices {
   }
 };
 
-// sRGB encode of [0, 1] by linear interpolation in a 4097-entry table (the linear segment
-// below 0.0031308 is exact).
-class SrgbEncoder {
- public:
-  SrgbEncoder() {
-    for (int i = 0; i <= kSize; ++i)
-      table_[i] = LinearToSrgb(static_cast<float>(i) / kSize);
-  }
-  float operator()(float v) const {
-    v = std::clamp(v, 0.0f, 1.0f);
-    if (v <= 0.0031308f) return 12.92f * v;
-    const float x = v * kSize;
-    const int i = std::min(static_cast<int>(x), kSize - 1);
-    return table_[i] + (x - i) * (table_[i + 1] - table_[i]);
-  }
-
- private:
-  static constexpr int kSize = 4096;
-  std::array<float, kSize + 1> table_;
-};
-
-struct LabF3 {
-  float fx, fy, fz;  // f(X / Xn), f(Y / Yn), f(Z / Zn); L* = 116 fy - 16.
-};
-
-LabF3 ToLabF(const float* srgb, const SrgbDecoder& decode, const LabFTable& lab_f,
-             const Matrices& m) {
-  float lin[3], f[3];
-  for (int c = 0; c < 3; ++c)
-    lin[c] = decode(srgb[c]);
-  for (int r = 0; r < 3; ++r)
-    f[r] = lab_f(m.to_xyz[r][0] * lin[0] + m.to_xyz[r][1] * lin[1] + m.to_xyz[r][2] * lin[2]);
-  return {f[0], f[1], f[2]};
+// sRGB encode of v clamped to [0, 1] (IEC 61966-2-1).
+inline float SrgbEncode(float v) {
+  v = std::clamp(v, 0.0f, 1.0f);
+  const float c = CubeRoot(v);
+  const float curve = 1.055f * c * std::sqrt(std::sqrt(c)) - 0.055f;
+  return v <= 0.0031308f ? 12.92f * v : curve;
 }
 
-void FromLabF(const LabF3& f, const SrgbEncoder& encode, const Matrices& m, float* srgb) {
-  const float xyz[3] = {LabFInverse(f.fx), LabFInverse(f.fy), LabFInverse(f.fz)};
-  for (int r = 0; r < 3; ++r)
-    srgb[r] = encode(m.to_rgb[r][0] * xyz[0] + m.to_rgb[r][1] * xyz[1] + m.to_rgb[r][2] * xyz[2]);
+constexpr size_t kBlock = 256;  // Pixels per vectorised block.
+
+// f(X / Xn), f(Y / Yn), f(Z / Zn) of every pixel of srgb (L* = 116 fy - 16).
+void ToLabF(const Image& srgb, const Matrices& m, std::vector<float>* fx, std::vector<float>* fy,
+            std::vector<float>* fz) {
+  const size_t n = srgb.PixelCount();
+  const SrgbDecoder decode;
+  fx->resize(n);
+  fy->resize(n);
+  fz->resize(n);
+  float lin[3][kBlock];
+  for (size_t begin = 0; begin < n; begin += kBlock) {
+    const size_t count = std::min(kBlock, n - begin);
+    for (size_t i = 0; i < count; ++i)
+      for (int c = 0; c < 3; ++c)
+        lin[c][i] = decode(srgb.pixels[3 * (begin + i) + c]);
+    float* out[3] = {fx->data() + begin, fy->data() + begin, fz->data() + begin};
+    for (int r = 0; r < 3; ++r) {
+      const float m0 = m.to_xyz[r][0], m1 = m.to_xyz[r][1], m2 = m.to_xyz[r][2];
+      for (size_t i = 0; i < count; ++i)
+        out[r][i] = LabF(m0 * lin[0][i] + m1 * lin[1][i] + m2 * lin[2][i]);
+    }
+  }
+}
+
+// The sRGB colour of pixels [begin, begin + count) with f shifted by shift[i], into rgb[c][i].
+void FromLabF(const float* fx, const float* fy, const float* fz, const float* shift, size_t count,
+              const Matrices& m, float (*rgb)[kBlock]) {
+  float xyz[3][kBlock];
+  for (size_t i = 0; i < count; ++i) {
+    xyz[0][i] = LabFInverse(fx[i] + shift[i]);
+    xyz[1][i] = LabFInverse(fy[i] + shift[i]);
+    xyz[2][i] = LabFInverse(fz[i] + shift[i]);
+  }
+  for (int r = 0; r < 3; ++r) {
+    const float m0 = m.to_rgb[r][0], m1 = m.to_rgb[r][1], m2 = m.to_rgb[r][2];
+    for (size_t i = 0; i < count; ++i)
+      rgb[r][i] = SrgbEncode(m0 * xyz[0][i] + m1 * xyz[1][i] + m2 * xyz[2][i]);
+  }
 }
 
 // fspecial('gaussian', 2 ceil(2 sigma) + 1, sigma) is the outer product of this kernel.
@@ -217,34 +223,34 @@ double SrgbToLightness(double r, double g, double b) {
 
 namespace {
 
-// The mask's per-pixel work, the result handed pixel by pixel to put(p, rgb).
+// The mask's per-pixel work, the result handed over a block at a time: put(begin, count, rgb)
+// with rgb[c][i] the colour of pixel begin + i.
 template <typename Put>
 void Sharpen(const Image& srgb, const UnsharpOptions& options, Put put) {
   options.Check();
   Ensure(srgb.channels == 3, "unsharp: expected a 3-channel sRGB image, got " +
                                  std::to_string(srgb.channels) + " channels");
   const size_t n = srgb.PixelCount();
-  const SrgbDecoder decode;
-  const LabFTable lab_f;
   const Matrices m;
-  std::vector<LabF3> lab(n);
+  std::vector<float> fx, fy, fz;
+  ToLabF(srgb, m, &fx, &fy, &fz);
   std::vector<float> lightness(n);
-  for (size_t p = 0; p < n; ++p) {
-    lab[p] = ToLabF(&srgb.pixels[3 * p], decode, lab_f, m);
-    lightness[p] = 116.0f * lab[p].fy - 16.0f;
-  }
+  for (size_t p = 0; p < n; ++p)
+    lightness[p] = 116.0f * fy[p] - 16.0f;
   const std::vector<float> k = GaussianKernel(options.radius);
   const std::vector<float> blurred =
       BlurColumns(BlurRows(lightness, srgb.width, srgb.height, k), srgb.width, srgb.height, k);
-  const SrgbEncoder encode;
   const float amount = static_cast<float>(options.amount);
-  for (size_t p = 0; p < n; ++p) {
-    const float sharp =
-        std::clamp(lightness[p] + amount * (lightness[p] - blurred[p]), 0.0f, 100.0f);
-    const float shift = (sharp - lightness[p]) / 116.0f;
-    float rgb[3];
-    FromLabF({lab[p].fx + shift, lab[p].fy + shift, lab[p].fz + shift}, encode, m, rgb);
-    put(p, rgb);
+  float shift[kBlock], rgb[3][kBlock];
+  for (size_t begin = 0; begin < n; begin += kBlock) {
+    const size_t count = std::min(kBlock, n - begin);
+    for (size_t i = 0; i < count; ++i) {
+      const float l = lightness[begin + i];
+      const float sharp = std::clamp(l + amount * (l - blurred[begin + i]), 0.0f, 100.0f);
+      shift[i] = (sharp - l) / 116.0f;
+    }
+    FromLabF(&fx[begin], &fy[begin], &fz[begin], shift, count, m, rgb);
+    put(begin, count, rgb);
   }
 }
 
@@ -252,14 +258,22 @@ void Sharpen(const Image& srgb, const UnsharpOptions& options, Put put) {
 
 Image UnsharpMask(const Image& srgb, const UnsharpOptions& options) {
   Image out(srgb.width, srgb.height, 3);
-  Sharpen(srgb, options,
-          [&](size_t p, const float* rgb) { std::copy(rgb, rgb + 3, &out.pixels[3 * p]); });
+  Sharpen(srgb, options, [&](size_t begin, size_t count, const float(*rgb)[kBlock]) {
+    for (size_t i = 0; i < count; ++i)
+      for (int c = 0; c < 3; ++c)
+        out.pixels[3 * (begin + i) + c] = rgb[c][i];
+  });
   return out;
 }
 
 std::vector<uint8_t> UnsharpLuma(const Image& srgb, const UnsharpOptions& options) {
   std::vector<uint8_t> luma(srgb.PixelCount());
-  Sharpen(srgb, options, [&](size_t p, const float* rgb) { luma[p] = LumaCode(rgb); });
+  Sharpen(srgb, options, [&](size_t begin, size_t count, const float(*rgb)[kBlock]) {
+    for (size_t i = 0; i < count; ++i) {
+      const float pixel[3] = {rgb[0][i], rgb[1][i], rgb[2][i]};
+      luma[begin + i] = LumaCode(pixel);
+    }
+  });
   return luma;
 }
 

@@ -42,7 +42,8 @@ std::vector<uint8_t> UnsharpLuma(const Image& srgb, const UnsharpOptions& option
 // level cv::cvtColor and ORB-SLAM2 give a colour pixel.
 inline uint8_t LumaCode(const float* rgb) {
   const double luma = 0.299 * rgb[0] + 0.587 * rgb[1] + 0.114 * rgb[2];
-  return static_cast<uint8_t>(std::clamp(std::lround(255.0 * luma), 0L, 255L));
+  // Rounding half up after the clamp, as lround there, without its libm call.
+  return static_cast<uint8_t>(std::clamp(255.0 * luma, 0.0, 255.0) + 0.5);
 }
 
 }  // namespace codedvo::odometry

@@ -43,6 +43,7 @@ add_dependencies(test_renderer codedvo)
 # optimiser, bundle adjustment, the unsharp mask and the depth filter.
 codedvo_test(test_odometry SOURCES odometry/odometry_test.cc odometry/orb_features_test.cc
   odometry/pose_optimizer_test.cc odometry/bundle_adjuster_test.cc odometry/orb_map_test.cc
+  odometry/prefetch_queue_test.cc
   DEPS codedvo_odometry codedvo_opencv)
 
 # Every bad-input class through the codedvo binary: one line, the prefix, the exit status
