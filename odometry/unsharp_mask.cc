@@ -33,17 +33,19 @@ constexpr double kXyzToRgb[3][3] = {{3.2404542, -1.5371385, -0.4985314},
                                     {0.0556434, -0.2040259, 1.0572252}};
 constexpr double kEpsilon = 216.0 / 24389.0, kKappa = 24389.0 / 27.0;  // CIE 15:2004.
 
-// t^(1/3) for t >= 0 (0 gives ~1e-13): Kahan's first guess, the float's bits divided by 3 with
-// the exponent bias restored, then Newton's x <- (2 x + t / x^2) / 3.
+// t^(1/3) for t >= 0 (0 gives 0) as t y^2 with y = t^(-1/3): a bit-level first guess (the
+// float's bits divided by -3 about the exponent bias), then three Newton steps
+// y <- y (4 - t y^3) / 3, which need no division (relative error ~1e-7 from ~4 %).
 inline float CubeRoot(float t) {
   uint32_t bits;
   std::memcpy(&bits, &t, sizeof bits);
-  bits = bits / 3 + 709921077u;
-  float x;
-  std::memcpy(&x, &bits, sizeof x);
-  x = (2.0f * x + t / (x * x)) * (1.0f / 3.0f);
-  x = (2.0f * x + t / (x * x)) * (1.0f / 3.0f);
-  return (2.0f * x + t / (x * x)) * (1.0f / 3.0f);
+  bits = 0x54a2fa8cu - bits / 3;
+  float y;
+  std::memcpy(&y, &bits, sizeof y);
+  y = y * (4.0f - t * y * y * y) * (1.0f / 3.0f);
+  y = y * (4.0f - t * y * y * y) * (1.0f / 3.0f);
+  y = y * (4.0f - t * y * y * y) * (1.0f / 3.0f);
+  return t * y * y;
 }
 
 // CIE f(t): t^(1/3) above epsilon, the linear segment below.
@@ -153,24 +155,27 @@ std::vector<float> GaussianKernel(double sigma) {
   return normalised;
 }
 
-// Horizontal pass with replicated borders; the interior runs without clamps.
+// Horizontal pass with replicated borders: the interior a tap at a time over the row (a loop
+// the compiler vectorises), the borders with clamps.
 std::vector<float> BlurRows(const std::vector<float>& in, int width, int height,
                             const std::vector<float>& k) {
   const int half = static_cast<int>(k.size() / 2);
-  std::vector<float> out(in.size());
+  std::vector<float> out(in.size(), 0.0f);
   for (int y = 0; y < height; ++y) {
     const float* row = &in[static_cast<size_t>(y) * width];
     float* dst = &out[static_cast<size_t>(y) * width];
+    for (int i = 0; i < static_cast<int>(k.size()); ++i) {
+      const float w = k[i];
+      const float* src = row + i - half;
+      for (int x = half; x < width - half; ++x)
+        dst[x] += w * src[x];
+    }
     for (int x = 0; x < width; ++x) {
-      float s = 0.0f;
-      if (x >= half && x < width - half) {
-        for (size_t i = 0; i < k.size(); ++i)
-          s += k[i] * row[x - half + static_cast<int>(i)];
-      } else {
-        for (int i = -half; i <= half; ++i)
-          s += k[i + half] * row[std::clamp(x + i, 0, width - 1)];
-      }
-      dst[x] = s;
+      if (x >= half && x < width - half) continue;
+      float sum = 0.0f;
+      for (int i = -half; i <= half; ++i)
+        sum += k[i + half] * row[std::clamp(x + i, 0, width - 1)];
+      dst[x] = sum;
     }
   }
   return out;
