@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <optional>
 
 #include <opencv2/core.hpp>
 #include <opencv2/rgbd.hpp>
@@ -255,9 +254,9 @@ OrbInput PrepareOrbInput(const FrameFiles& files, const Intrinsics& k,
   return {std::move(features), std::move(input.depth_m), SecondsSince(start)};
 }
 
-// With two or more threads the frames are read and their features extracted on a second
-// thread, up to kPrefetchFrames ahead (prefetch_queue.h): the same computation in the same
-// order, so the trajectory does not change.
+// The frames are read and their features extracted up to kPrefetchFrames ahead, with two or
+// more threads by a worker and the tracker's thread (prefetch_queue.h): the same computation
+// for each frame, so the trajectory does not change.
 constexpr size_t kPrefetchFrames = 8;
 
 OdometryResult RunOrb(const std::vector<FrameFiles>& frames, const Intrinsics& intrinsics,
@@ -266,11 +265,12 @@ OdometryResult RunOrb(const std::vector<FrameFiles>& frames, const Intrinsics& i
   OdometryResult result;
   OrbTracker tracker(intrinsics, options.orb, options.depth_outlier_deviation, world_from_first,
                      options.threads != 1);
-  const auto prepare = [&](size_t i) { return PrepareOrbInput(frames[i], intrinsics, options); };
-  std::optional<PrefetchQueue<OrbInput>> queue;
-  if (options.threads != 1) queue.emplace(frames.size(), kPrefetchFrames, prepare);
+  PrefetchQueue<OrbInput> queue(
+      frames.size(), kPrefetchFrames,
+      [&](size_t i) { return PrepareOrbInput(frames[i], intrinsics, options); },
+      options.threads != 1);
   for (size_t i = 0; i < frames.size(); ++i) {
-    OrbInput input = queue ? queue->Next() : prepare(i);
+    OrbInput input = queue.Next();
     const auto start = std::chrono::steady_clock::now();
     const bool ok = tracker.Track(std::move(input.features), input.depth_m);
     result.tracking_seconds += input.extract_seconds + SecondsSince(start);

@@ -4,9 +4,12 @@
 
 #include <atomic>
 #include <chrono>
+#include <map>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "odometry/prefetch_queue.h"
 
@@ -14,7 +17,8 @@ namespace codedvo::odometry {
 namespace {
 
 TEST(PrefetchQueueTest, GivesEveryItemInOrder) {
-  PrefetchQueue<int> queue(100, 4, [](size_t i) { return static_cast<int>(i * i); });
+  PrefetchQueue<int> queue(
+      100, 4, [](size_t i) { return static_cast<int>(i * i); }, true);
   for (int i = 0; i < 100; ++i)
     EXPECT_EQ(queue.Next(), i * i);
 }
@@ -31,24 +35,31 @@ int SettledAt(const std::atomic<int>& made, int n) {
 // make one more.
 TEST(PrefetchQueueTest, RunsAtMostDepthAhead) {
   std::atomic<int> made{0};
-  PrefetchQueue<int> queue(50, 3, [&](size_t i) {
-    ++made;
-    return static_cast<int>(i);
-  });
+  PrefetchQueue<int> queue(
+      50, 3,
+      [&](size_t i) {
+        ++made;
+        return static_cast<int>(i);
+      },
+      true);
   EXPECT_EQ(SettledAt(made, 3), 3);
   EXPECT_EQ(queue.Next(), 0);
   EXPECT_EQ(SettledAt(made, 4), 4);
 }
 
 // An error for item 5 arrives after items 0-4, as the same loop without prefetching would
-// raise it; nothing after it is made.
+// raise it. Items claimed before it failed (by the worker or the consumer, within the depth of
+// 8 ahead of the consumer) may have been made; none is claimed after.
 TEST(PrefetchQueueTest, AnErrorArrivesInItsPlace) {
   std::atomic<int> made{0};
-  PrefetchQueue<int> queue(10, 8, [&](size_t i) {
-    ++made;
-    if (i == 5) throw std::runtime_error("frame 5: unreadable");
-    return static_cast<int>(i);
-  });
+  PrefetchQueue<int> queue(
+      10, 8,
+      [&](size_t i) {
+        ++made;
+        if (i == 5) throw std::runtime_error("frame 5: unreadable");
+        return static_cast<int>(i);
+      },
+      true);
   for (int i = 0; i < 5; ++i)
     EXPECT_EQ(queue.Next(), i);
   try {
@@ -57,17 +68,62 @@ TEST(PrefetchQueueTest, AnErrorArrivesInItsPlace) {
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()), "frame 5: unreadable");
   }
-  EXPECT_EQ(made.load(), 6);
+  EXPECT_GE(made.load(), 6);
+  EXPECT_LE(made.load(), 5 + 8);
+  const int after = made.load();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(made.load(), after);
+}
+
+// Without a worker the consumer makes each item when it asks for it.
+TEST(PrefetchQueueTest, WithoutAWorkerTheConsumerMakesEachItemInTurn) {
+  std::vector<size_t> order;
+  PrefetchQueue<int> queue(
+      5, 3,
+      [&](size_t i) {
+        order.push_back(i);
+        return static_cast<int>(i) + 10;
+      },
+      false);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(queue.Next(), i + 10);
+    EXPECT_EQ(order.size(), static_cast<size_t>(i) + 1);
+  }
+}
+
+// A slow item does not stall the consumer's helping: every item is made exactly once, by one
+// thread or the other, and handed out in order.
+TEST(PrefetchQueueTest, SlowItemsAreMadeOnceAndHandedOutInOrder) {
+  std::mutex mutex;
+  std::map<size_t, int> made;
+  PrefetchQueue<int> queue(
+      40, 6,
+      [&](size_t i) {
+        if (i % 7 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        std::lock_guard<std::mutex> lock(mutex);
+        ++made[i];
+        return static_cast<int>(3 * i);
+      },
+      true);
+  for (int i = 0; i < 40; ++i)
+    EXPECT_EQ(queue.Next(), 3 * i);
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(made.size(), 40u);
+  for (const auto& [i, count] : made)
+    EXPECT_EQ(count, 1) << "item " << i;
 }
 
 // Destroying the queue with items left stops the worker (the destructor returns).
 TEST(PrefetchQueueTest, StopsWhenTheConsumerLeavesEarly) {
   std::atomic<int> made{0};
   {
-    PrefetchQueue<int> queue(1000, 2, [&](size_t i) {
-      ++made;
-      return static_cast<int>(i);
-    });
+    PrefetchQueue<int> queue(
+        1000, 2,
+        [&](size_t i) {
+          ++made;
+          return static_cast<int>(i);
+        },
+        true);
     EXPECT_EQ(queue.Next(), 0);
   }
   EXPECT_LE(made.load(), 4);
