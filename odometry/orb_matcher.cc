@@ -261,10 +261,9 @@ int FuseIntoKeyFrame(int kf, const std::vector<int>& points, const Intrinsics& k
 
 namespace {
 
-// The fundamental matrix taking kf1's pixels to epipolar lines in kf2's: F = K^-T [t]x R K^-1,
-// with (R, t) = cam2_from_cam1.
-Eigen::Matrix3d Fundamental(const KeyFrame& kf1, const KeyFrame& kf2, const Intrinsics& k) {
-  const Eigen::Isometry3d cam2_from_cam1 = kf2.cam_from_world * kf1.cam_from_world.inverse();
+// The fundamental matrix taking camera 1's pixels to epipolar lines in camera 2's:
+// F = K^-T [t]x R K^-1, with (R, t) = cam2_from_cam1.
+Eigen::Matrix3d Fundamental(const Eigen::Isometry3d& cam2_from_cam1, const Intrinsics& k) {
   const Eigen::Vector3d t = cam2_from_cam1.translation();
   Eigen::Matrix3d t_cross;
   t_cross << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
@@ -283,8 +282,8 @@ double LineDistance2(const Eigen::Vector3d& l, double x, double y) {
 
 std::vector<std::pair<int, int>> MatchForTriangulation(const KeyFrame& kf1, const KeyFrame& kf2,
                                                        const Intrinsics& k, double window_px) {
-  const Eigen::Matrix3d f12 = Fundamental(kf1, kf2, k);
   const Eigen::Isometry3d cam2_from_cam1 = kf2.cam_from_world * kf1.cam_from_world.inverse();
+  const Eigen::Matrix3d f12 = Fundamental(cam2_from_cam1, k);
   const FrameFeatures& f1 = kf1.features;
   const FrameFeatures& f2 = kf2.features;
   const auto& scales = f1.orb.level_scales;

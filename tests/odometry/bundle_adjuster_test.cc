@@ -26,12 +26,8 @@ using testing::kFocal;
 using testing::kPi;
 using testing::kScale;
 using testing::MakePose;
+using testing::RandomDirection;
 using testing::TestIntrinsics;
-
-Eigen::Vector3d RandomDirection(std::mt19937& rng) {
-  std::normal_distribution<double> gauss(0, 1);
-  return Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized();
-}
 
 struct SceneSpec {
   int cameras = 5;
@@ -117,9 +113,7 @@ BundleProblem Perturbed(const BundleProblem& truth, double metres, double degree
   BundleProblem problem = truth;
   for (size_t k = 0; k < problem.cam_from_world.size(); ++k) {
     if (problem.fixed[k]) continue;
-    const Eigen::Vector3d axis = RandomDirection(rng), shift = RandomDirection(rng);
-    problem.cam_from_world[k] =
-        MakePose(degrees * kPi / 180 * axis, metres * shift) * problem.cam_from_world[k];
+    problem.cam_from_world[k] = testing::Perturbed(problem.cam_from_world[k], metres, degrees, rng);
   }
   for (Eigen::Vector3d& x : problem.point_in_world)
     x += point_metres * RandomDirection(rng);

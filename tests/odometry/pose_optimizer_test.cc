@@ -21,22 +21,12 @@ using testing::kFocal;
 using testing::kPi;
 using testing::kScale;
 using testing::MakePose;
+using testing::Perturbed;
+using testing::RandomDirection;
 using testing::TestIntrinsics;
 
 Eigen::Isometry3d TruePose() {
   return MakePose(Eigen::Vector3d(0.1, -0.3, 0.05), Eigen::Vector3d(0.4, -0.2, 1.5));
-}
-
-Eigen::Vector3d RandomDirection(std::mt19937& rng) {
-  std::normal_distribution<double> gauss(0, 1);
-  return Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized();
-}
-
-// The true pose moved by `metres` and turned by `degrees`, in seeded random directions.
-Eigen::Isometry3d Perturbed(const Eigen::Isometry3d& pose, double metres, double degrees,
-                            std::mt19937& rng) {
-  const Eigen::Vector3d axis = RandomDirection(rng), shift = RandomDirection(rng);
-  return MakePose(degrees * kPi / 180 * axis, metres * shift) * pose;
 }
 
 struct Correspondences {

@@ -2,6 +2,8 @@
 // camera with the virtual baseline of ORB-SLAM2's RGB-D setting, and poses from rotation vectors.
 #pragma once
 
+#include <random>
+
 #include <Eigen/Geometry>
 
 #include "odometry/intrinsics.h"
@@ -31,6 +33,20 @@ inline Eigen::Isometry3d MakePose(const Eigen::Vector3d& rotation_vector,
         Eigen::AngleAxisd(rotation_vector.norm(), rotation_vector.normalized()).toRotationMatrix();
   pose.translation() = translation;
   return pose;
+}
+
+// A unit vector in a direction drawn from rng (isotropic).
+inline Eigen::Vector3d RandomDirection(std::mt19937& rng) {
+  std::normal_distribution<double> gauss(0, 1);
+  return Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized();
+}
+
+// pose moved by `metres` and turned by `degrees` (applied on the left), in directions drawn
+// from rng.
+inline Eigen::Isometry3d Perturbed(const Eigen::Isometry3d& pose, double metres, double degrees,
+                                   std::mt19937& rng) {
+  const Eigen::Vector3d axis = RandomDirection(rng), shift = RandomDirection(rng);
+  return MakePose(degrees * kPi / 180 * axis, metres * shift) * pose;
 }
 
 }  // namespace codedvo::odometry::testing
