@@ -43,8 +43,12 @@ add_dependencies(test_renderer codedvo)
 # optimiser, bundle adjustment, the unsharp mask and the depth filter.
 codedvo_test(test_odometry SOURCES odometry/odometry_test.cc odometry/orb_features_test.cc
   odometry/pose_optimizer_test.cc odometry/bundle_adjuster_test.cc odometry/orb_map_test.cc
-  odometry/prefetch_queue_test.cc
+  odometry/prefetch_queue_test.cc odometry/synthetic_room.cc
   DEPS codedvo_odometry codedvo_opencv)
+# The room's renderer is the odometry tests' fixture, not code under test: -O2 and no
+# instrumentation in every build type, since under the sanitizers it took 90 % of their time.
+set_source_files_properties(odometry/synthetic_room.cc PROPERTIES COMPILE_OPTIONS
+  "-O2;$<$<BOOL:${CODEDVO_FUZZ}>:-fno-sanitize=all>")
 
 # Every bad-input class through the codedvo binary: one line, the prefix, the exit status
 # (README "Bad input and exit status").
