@@ -10,6 +10,8 @@ find_package(OpenEXR CONFIG REQUIRED)
 # libpng (CMake's FindPNG, target PNG::PNG): core decodes PNGs with it directly, with its own
 # error handlers (core/png_codec.h).
 find_package(PNG REQUIRED)
+# libdeflate: inflates the chunks of float EXRs 1.6x faster than zlib (core/exr_float_reader.h).
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Eigen3 CONFIG REQUIRED)

@@ -72,6 +72,7 @@ struct PartHeader {
   int64_t x_min = 0, y_min = 0, x_max = -1, y_max = -1;
   int compression = 0;
   int64_t channels = 0;
+  std::vector<ExrChannel> channel_list;
   bool tiled = false;
   int64_t tile_x = 0, tile_y = 0;
   int64_t chunk_count = -1;  // The chunkCount attribute, if any.
@@ -98,29 +99,33 @@ std::string ReadName(HeaderBytes* bytes, uint64_t* offset, const fs::path& path)
   }
 }
 
-// Counts the channels of a chlist value: per channel a name, then int32 pixel type, 4 bytes of
+// Reads the channels of a chlist value: per channel a name, then int32 pixel type, 4 bytes of
 // flags, int32 x and y sampling; an empty name ends. A pixel type other than uint (0), half (1)
 // or float (2) makes OpenImageIO 2.4 abort, so it is refused here.
-int64_t CountChannels(HeaderBytes* bytes, uint64_t offset, uint64_t end, const fs::path& path) {
-  int64_t count = 0;
+std::vector<ExrChannel> ReadChannelList(HeaderBytes* bytes, uint64_t offset, uint64_t end,
+                                        const fs::path& path) {
+  std::vector<ExrChannel> channels;
   while (offset < end) {
-    const std::string name = ReadName(bytes, &offset, path);
-    if (name.empty()) {
+    ExrChannel channel;
+    channel.name = ReadName(bytes, &offset, path);
+    if (channel.name.empty()) {
       // OpenEXR reads the list up to its empty name, not to the attribute's size: they must agree,
       // or OpenEXR reads the rest of the header from another place than we do.
       if (offset != end)
         ThrowFileError(path, "EXR channel list ends before its attribute does (corrupt file)");
-      return count;
+      return channels;
     }
     const unsigned char* fields = bytes->At(offset, 16);
-    const int32_t type = LittleInt32(fields);
-    if (type < 0 || type > 2)
-      ThrowFileError(path, "EXR channel '" + name + "' has pixel type " + std::to_string(type) +
-                               " (not uint, half or float)");
-    if (LittleInt32(fields + 8) < 1 || LittleInt32(fields + 12) < 1)
-      ThrowFileError(path, "EXR channel '" + name + "' has a sampling rate below 1");
+    channel.pixel_type = LittleInt32(fields);
+    if (channel.pixel_type < 0 || channel.pixel_type > 2)
+      ThrowFileError(path, "EXR channel '" + channel.name + "' has pixel type " +
+                               std::to_string(channel.pixel_type) + " (not uint, half or float)");
+    channel.x_sampling = LittleInt32(fields + 8);
+    channel.y_sampling = LittleInt32(fields + 12);
+    if (channel.x_sampling < 1 || channel.y_sampling < 1)
+      ThrowFileError(path, "EXR channel '" + channel.name + "' has a sampling rate below 1");
     offset += 16;
-    ++count;
+    channels.push_back(std::move(channel));
   }
   ThrowFileError(path, "EXR channel list runs past its attribute (corrupt file)");
 }
@@ -173,7 +178,8 @@ void ReadAttributeValue(const std::string& name, const std::string& type, uint64
   } else if (name == "chunkCount" && type == "int" && size == 4) {
     part->chunk_count = LittleInt32(bytes->At(offset, 4));
   } else if (name == "channels" && type == "chlist") {
-    part->channels = CountChannels(bytes, offset, offset + size, path);
+    part->channel_list = ReadChannelList(bytes, offset, offset + size, path);
+    part->channels = static_cast<int64_t>(part->channel_list.size());
   }
 }
 
@@ -231,7 +237,7 @@ int64_t CheckedChunks(const PartHeader& part, size_t index, const fs::path& path
 
 }  // namespace
 
-void CheckExrHeader(const fs::path& path) {
+ExrLayout CheckExrHeader(const fs::path& path) {
   if (!fs::exists(path)) ThrowFileError(path, "file not found");
   if (!fs::is_regular_file(path)) ThrowFileError(path, "is not a regular file");
   HeaderBytes bytes(path);
@@ -256,6 +262,17 @@ void CheckExrHeader(const fs::path& path) {
                                std::to_string(bytes.size() - offset) +
                                " bytes after its headers (truncated or corrupt file)");
   }
+  const PartHeader& first = parts.front();
+  ExrLayout layout;
+  layout.version = version;
+  layout.compression = first.compression;
+  layout.x_min = first.x_min, layout.y_min = first.y_min;
+  layout.x_max = first.x_max, layout.y_max = first.y_max;
+  layout.channels = first.channel_list;
+  layout.tiled = first.tiled;
+  layout.table_offset = offset;
+  layout.file_size = bytes.size();
+  return layout;
 }
 
 }  // namespace codedvo

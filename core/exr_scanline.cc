@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/exr_float_reader.h"
 #include "core/limits.h"
 
 namespace codedvo {
@@ -32,11 +33,7 @@ std::vector<int> ChannelSlots(const Imf::ChannelList& channels, Imf::PixelType* 
     first = false;
     names.push_back(it.name());
   }
-  if (names.size() == 1) return {0};
-  // OpenEXR lists channels alphabetically: A, B, G, R.
-  if (names == std::vector<std::string>{"B", "G", "R"}) return {2, 1, 0};
-  if (names == std::vector<std::string>{"A", "B", "G", "R"}) return {3, 2, 1, 0};
-  return {};
+  return ExrChannelSlots(names);  // OpenEXR lists channels alphabetically: A, B, G, R.
 }
 
 // Reads the data window's channels of type T into interleaved slots of *values.

@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/exr_float_reader.h"
 #include "core/exr_header.h"
 #include "core/exr_scanline.h"
 #include "core/limits.h"
@@ -121,8 +122,9 @@ Image ReadNpyImage(const std::filesystem::path& path, ImageFileInfo* info) {
 // An EXR file through OpenImageIO, as float (half channels widened).
 Image ReadExrImage(const std::filesystem::path& path, ImageFileInfo* info) {
   if (!std::filesystem::exists(path)) ThrowFileError(path, "file not found");
-  CheckExrHeader(path);
+  const ExrLayout layout = CheckExrHeader(path);
   Image image;
+  if (ReadFloatScanlineExr(path, layout, &image, info)) return image;
   if (ReadScanlineExr(path, &image, info)) return image;
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // Keep stored values; never premultiply.

@@ -101,9 +101,15 @@ inline float SrgbEncode(float v) {
   return v <= 0.0031308f ? 12.92f * v : curve;
 }
 
+// AVX2 clones of the vectorised loops where the CPU has it (8 floats a step, not SSE2's 4). Only
+// element-wise arithmetic and sqrt, which are exact, and no FMA (avx2 does not enable fma), so
+// every clone gives the same bytes.
+#define CODEDVO_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+
 constexpr size_t kBlock = 256;  // Pixels per vectorised block.
 
 // f(X / Xn), f(Y / Yn), f(Z / Zn) of every pixel of srgb (L* = 116 fy - 16).
+CODEDVO_VECTOR_CLONES
 void ToLabF(const Image& srgb, const Matrices& m, std::vector<float>* fx, std::vector<float>* fy,
             std::vector<float>* fz) {
   const size_t n = srgb.PixelCount();
@@ -127,6 +133,7 @@ void ToLabF(const Image& srgb, const Matrices& m, std::vector<float>* fx, std::v
 }
 
 // The sRGB colour of pixels [begin, begin + count) with f shifted by shift[i], into rgb[c][i].
+CODEDVO_VECTOR_CLONES
 void FromLabF(const float* fx, const float* fy, const float* fz, const float* shift, size_t count,
               const Matrices& m, float (*rgb)[kBlock]) {
   float xyz[3][kBlock];
@@ -157,6 +164,7 @@ std::vector<float> GaussianKernel(double sigma) {
 
 // Horizontal pass with replicated borders: the interior a tap at a time over the row (a loop
 // the compiler vectorises), the borders with clamps.
+CODEDVO_VECTOR_CLONES
 std::vector<float> BlurRows(const std::vector<float>& in, int width, int height,
                             const std::vector<float>& k) {
   const int half = static_cast<int>(k.size() / 2);
@@ -182,6 +190,7 @@ std::vector<float> BlurRows(const std::vector<float>& in, int width, int height,
 }
 
 // Vertical pass with replicated borders, a whole row at a time (column walks miss the cache).
+CODEDVO_VECTOR_CLONES
 std::vector<float> BlurColumns(const std::vector<float>& in, int width, int height,
                                const std::vector<float>& k) {
   const int half = static_cast<int>(k.size() / 2);

@@ -3,7 +3,8 @@ codedvo_test(test_core SOURCES core/npy_test.cc core/image_io_test.cc core/json_
   core/parallel_test.cc core/synthetic_rgbd_test.cc core/tum_index_test.cc
   core/depth_layers_test.cc core/sequence_folder_test.cc core/option_table_test.cc
   core/deep_layers_test.cc core/enum_names_test.cc core/srgb_test.cc core/limits_test.cc
-  core/exr_header_test.cc core/exr_scanline_test.cc core/png_codec_test.cc core/progress_test.cc
+  core/exr_header_test.cc core/exr_scanline_test.cc core/exr_float_reader_test.cc core/png_codec_test.cc
+  core/progress_test.cc
   DEPS codedvo_core OpenEXR::OpenEXR PkgConfig::OIIO)
 # PSF banks (optics: masks, Fourier optics, bank files, goldens) and the `codedvo psf` CLI.
 codedvo_test(test_psf SOURCES optics/psf_reference_test.cc optics/phase_mask_test.cc

@@ -1,8 +1,9 @@
 # libFuzzer targets (-DCODEDVO_FUZZ=ON, clang): one per parser of user files, plus fuzz_seeds,
 # which writes their seed corpora. `make fuzz` builds fuzz_all and runs tests/fuzz/run.
 set(CODEDVO_FUZZ_TARGETS npy trajectory tum_index options_json result_record camera_json gltf
-  psf_bank height_map)
+  psf_bank height_map float_exr)
 set(fuzz_deps_npy codedvo_core)
+set(fuzz_deps_float_exr codedvo_core)
 set(fuzz_deps_trajectory codedvo_evaluator)
 set(fuzz_deps_tum_index codedvo_core)
 set(fuzz_deps_options_json codedvo_optics)

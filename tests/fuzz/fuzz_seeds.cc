@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "core/image_io.h"
 #include "core/npy.h"
 #include "core/sequence_folder.h"
 #include "core/trajectory.h"
@@ -91,6 +92,16 @@ void FileSeeds(const fs::path& dir, const fs::path& test_dir) {
   }
   WriteTextFileAtomically(dir / "height_map/heights.txt", "# 5 x 5 mask, metres\n" + heights);
   WriteTextFileAtomically(dir / "height_map/aperture.txt", aperture);
+  // Float EXRs as the renderer writes them (ZIP): a depth map of two chunks, and colour.
+  Image depth(6, 20, 1), colour(5, 3, 3);
+  for (size_t i = 0; i < depth.pixels.size(); ++i)
+    depth.pixels[i] = 0.5f + 0.25f * static_cast<float>(i % 9);
+  for (size_t i = 0; i < colour.pixels.size(); ++i)
+    colour.pixels[i] = 0.1f * static_cast<float>(i);
+  ImageWriteOptions z;
+  z.channel_names = {"Z"};
+  WriteImage(dir / "float_exr/depth.exr", depth, z);
+  WriteImage(dir / "float_exr/colour.exr", colour);
   const fs::path tiny = test_dir / "data/scenes/tiny.gltf";
   fs::copy_file(tiny, dir / "gltf/tiny.gltf");
   scenes::WriteGlb(scenes::LoadGltfScene(tiny), dir / "gltf/tiny.glb");
@@ -107,7 +118,7 @@ int main(int argc, char** argv) {
   const std::filesystem::path dir = argv[1];
   std::filesystem::remove_all(dir);
   for (const char* target : {"npy", "trajectory", "tum_index", "options_json", "result_record",
-                             "camera_json", "gltf", "psf_bank", "height_map"})
+                             "camera_json", "gltf", "psf_bank", "height_map", "float_exr"})
     std::filesystem::create_directories(dir / target);
   try {
     codedvo::TrajectorySeeds(dir);
