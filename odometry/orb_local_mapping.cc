@@ -202,7 +202,11 @@ void OrbTracker::CullKeyFrames(int kf) {
   for (int c : map_.BestCovisibles(kf, -1)) {
     if (c == first_kf_ || !map_.IsRedundant(c, options_.th_depth_m)) continue;
     const std::vector<int> best = map_.BestCovisibles(c, 1);
-    map_.SetKeyFrameBad(c, best.empty() ? kf : best.front());
+    const int parent = best.empty() ? kf : best.front();
+    map_.SetKeyFrameBad(c, parent);
+    // The next frame may match against the reference keyframe before the local map picks a
+    // new one (TrackReferenceKeyFrame): a culled one has no points left to match.
+    if (reference_kf_ == c) reference_kf_ = parent;
     ++culled_keyframes_;
   }
 }
