@@ -23,7 +23,9 @@ struct ImageFileInfo {
 
 // Reads an image by extension (.png, .exr, .npy). 8/16-bit files give code / 255 (/ 65535) as
 // a float division, the same float for the same code in every file. PNGs are decoded by libpng
-// directly (core/png_codec.h), EXRs by OpenImageIO. Throws naming the file if it is missing,
+// directly (core/png_codec.h); EXRs of float scanlines by core/exr_float_reader.h, others of
+// half or float scanlines by OpenEXR (core/exr_scanline.h), the rest by OpenImageIO, after
+// CheckExrHeader in every case. Throws naming the file if it is missing,
 // corrupt or of another format; never prints (libpng's messages go into the Error).
 Image ReadImage(const std::filesystem::path& path, ImageFileInfo* info = nullptr);
 
