@@ -36,3 +36,14 @@ target_link_libraries(codedvo_opencv_rgbd INTERFACE ${OPENCV_RGBD_LIBRARY}
 find_package(TinyGLTF CONFIG REQUIRED)
 find_package(meshoptimizer CONFIG REQUIRED)
 find_package(embree 3 CONFIG REQUIRED)
+# libtorch (Debian libtorch-dev, PyTorch 1.13's C++ API) for the depth net (evaluator/depthnet):
+# CODEDVO_WITH_TORCH=OFF builds and tests everything else without it. Its headers are marked
+# SYSTEM (they do not build warning-free under -Wpedantic); a CUDA build of libtorch is found
+# the same way through CMAKE_PREFIX_PATH.
+option(CODEDVO_WITH_TORCH "Build the depth net with libtorch (libtorch-dev)" ON)
+if(CODEDVO_WITH_TORCH)
+  find_package(Torch CONFIG REQUIRED)
+  add_library(codedvo_torch INTERFACE IMPORTED)
+  target_include_directories(codedvo_torch SYSTEM INTERFACE ${TORCH_INCLUDE_DIRS})
+  target_link_libraries(codedvo_torch INTERFACE ${TORCH_LIBRARIES})
+endif()

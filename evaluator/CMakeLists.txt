@@ -6,3 +6,4 @@ codedvo_library(codedvo_evaluator
     trajectory_metrics.cc
   DEPS codedvo_core Eigen3::Eigen
   PRIVATE_DEPS codedvo_opencv)
+add_subdirectory(depthnet)

@@ -51,6 +51,14 @@ codedvo_test(test_odometry SOURCES odometry/odometry_test.cc odometry/orb_featur
 set_source_files_properties(odometry/synthetic_room.cc PROPERTIES COMPILE_OPTIONS
   "-O2;$<$<BOOL:${CODEDVO_FUZZ}>:-fno-sanitize=all>")
 
+# Depth net (issue 12): options, parameter count and reference losses; with libtorch, the
+# network itself and the tensor losses against the reference.
+codedvo_test(test_depthnet SOURCES depthnet/depth_losses_test.cc DEPS codedvo_depthnet)
+if(CODEDVO_WITH_TORCH)
+  codedvo_test(test_depthnet_torch SOURCES depthnet/torch_unet_test.cc
+    DEPS codedvo_depthnet_torch)
+endif()
+
 # Every bad-input class through the codedvo binary: one line, the prefix, the exit status
 # (README "Bad input and exit status").
 codedvo_test(test_bad_input SOURCES apps/bad_input_test.cc

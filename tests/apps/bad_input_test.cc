@@ -303,7 +303,9 @@ std::vector<BadInput> OdometryRows() {
   };
   const auto both_depths = [](const fs::path& seq, const Image& depth) {
     WriteImage(seq / "depth/000000.exr", depth);
-    WriteImage(seq / "depth/000000.png", depth, {16});
+    ImageWriteOptions png16;
+    png16.png_bits = 16;
+    WriteImage(seq / "depth/000000.png", depth, png16);
   };
   return {
       {"odometry: a frame without depth", odometry("odo1"),
