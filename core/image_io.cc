@@ -258,11 +258,17 @@ std::string ImageFileProblem(const std::filesystem::path& path, int width, int h
 }
 
 void ReadImageSize(const std::filesystem::path& path, int* width, int* height) {
+  int channels = 0;
+  ReadImageShape(path, width, height, &channels);
+}
+
+void ReadImageShape(const std::filesystem::path& path, int* width, int* height, int* channels) {
   const std::string ext = LowerExtension(path);
   if (ext != ".png" && ext != ".exr") {
     const Image image = ReadImage(path);
     *width = image.width;
     *height = image.height;
+    *channels = image.channels;
     return;
   }
   if (!std::filesystem::exists(path)) ThrowFileError(path, "file not found");
@@ -274,6 +280,7 @@ void ReadImageSize(const std::filesystem::path& path, int* width, int* height) {
     CheckImageSize(path, "the image", png.width, png.height, png.channels);
     *width = png.width;
     *height = png.height;
+    *channels = png.channels;
     return;
   }
   const auto input = OpenExrInput(path);
@@ -281,6 +288,7 @@ void ReadImageSize(const std::filesystem::path& path, int* width, int* height) {
                  input->spec().nchannels);
   *width = input->spec().width;
   *height = input->spec().height;
+  *channels = input->spec().nchannels;
 }
 
 Image SelectChannels(const Image& image, const ImageFileInfo& info,

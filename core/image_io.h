@@ -33,6 +33,10 @@ Image ReadImage(const std::filesystem::path& path, ImageFileInfo* info = nullptr
 // header; .npy: the whole array). Throws as ReadImage.
 void ReadImageSize(const std::filesystem::path& path, int* width, int* height);
 
+// Width, height and channel count of an image file, read as ReadImageSize reads the size (a
+// PNG's colour type gives its channels; a tRNS chunk's alpha is not counted).
+void ReadImageShape(const std::filesystem::path& path, int* width, int* height, int* channels);
+
 // Returns the channels of image named in names, in that order. Throws naming path and the first
 // missing channel.
 Image SelectChannels(const Image& image, const ImageFileInfo& info,

@@ -53,7 +53,8 @@ set_source_files_properties(odometry/synthetic_room.cc PROPERTIES COMPILE_OPTION
 
 # Depth net (issue 12): options, parameter count and reference losses; with libtorch, the
 # network itself and the tensor losses against the reference.
-codedvo_test(test_depthnet SOURCES depthnet/depth_losses_test.cc DEPS codedvo_depthnet)
+codedvo_test(test_depthnet SOURCES depthnet/depth_losses_test.cc depthnet/training_data_test.cc
+  DEPS codedvo_depthnet)
 if(CODEDVO_WITH_TORCH)
   codedvo_test(test_depthnet_torch SOURCES depthnet/torch_unet_test.cc
     DEPS codedvo_depthnet_torch)

@@ -4,7 +4,7 @@
 # CODEDVO_WITH_TORCH is ON). A program linked with libtorch takes ~0.6 s more to start here,
 # so the CLI will load that part only for train and predict.
 codedvo_library(codedvo_depthnet
-  SOURCES depth_losses.cc unet.cc
+  SOURCES depth_losses.cc training_data.cc unet.cc
   DEPS codedvo_core)
 if(CODEDVO_WITH_TORCH)
   codedvo_library(codedvo_depthnet_torch

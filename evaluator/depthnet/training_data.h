@@ -1,0 +1,47 @@
+// Which files the depth net trains on: per frame, the input image (a coded image, or the
+// all-in-focus one for the paper's AiF baseline) and its metric depth, from the folder layouts
+// of core/rgbd_frames.h:
+// - our sequence folders: rgb/ (AiF), Codedphasecam-<D><Model>/ (coded, from `codedvo code`),
+//   depth/ EXR in metres;
+// - CodedVO / NYU folders: the same names, depth PNG x 1000 or Blender EXR in metres.
+// The coded folder is named by coded_folder, or else the folder's only Codedphasecam-*: with
+// several, the choice is the user's and an error says so. Every problem is found here, before
+// training starts, from the files' headers: an empty folder, a frame without its coded image,
+// an image that is not 3-channel, a depth PNG that is not 1-channel, and sizes that differ
+// between an image and its depth or from the set's first frame.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/enum_names.h"
+
+namespace codedvo::depthnet {
+
+enum class InputKind { kCoded, kAif };
+
+inline constexpr EnumEntry<InputKind> kInputKindNames[] = {{InputKind::kCoded, "coded"},
+                                                           {InputKind::kAif, "aif"}};
+
+struct TrainingSample {
+  std::string stem;             // Frame name, e.g. "000042".
+  std::filesystem::path image;  // Coded or AiF image, 3 channels.
+  std::filesystem::path depth;  // Metric depth map.
+  double depth_scale = 1000.0;  // Depth PNG code values per metre (EXR: unused).
+};
+
+struct TrainingSet {
+  std::filesystem::path root;           // The folder.
+  std::string layout;                   // core/rgbd_frames.h's name of its layout.
+  std::filesystem::path image_folder;   // rgb/ or the coded folder used.
+  std::vector<TrainingSample> samples;  // By stem.
+  int width = 0, height = 0;            // Of every sample.
+};
+
+// Lists and checks root's samples (above). coded_folder: a Codedphasecam-* folder's name, or
+// empty for the only one; ignored for kAif. Throws Error naming the folder or file.
+TrainingSet ListTrainingSet(const std::filesystem::path& root, InputKind input,
+                            const std::string& coded_folder);
+
+}  // namespace codedvo::depthnet
