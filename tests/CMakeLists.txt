@@ -56,7 +56,7 @@ set_source_files_properties(odometry/synthetic_room.cc PROPERTIES COMPILE_OPTION
 codedvo_test(test_depthnet SOURCES depthnet/depth_losses_test.cc depthnet/training_data_test.cc
   DEPS codedvo_depthnet)
 if(CODEDVO_WITH_TORCH)
-  codedvo_test(test_depthnet_torch SOURCES depthnet/torch_unet_test.cc
+  codedvo_test(test_depthnet_torch SOURCES depthnet/torch_unet_test.cc depthnet/torch_training_test.cc
     DEPS codedvo_depthnet_torch)
 endif()
 

@@ -8,6 +8,6 @@ codedvo_library(codedvo_depthnet
   DEPS codedvo_core)
 if(CODEDVO_WITH_TORCH)
   codedvo_library(codedvo_depthnet_torch
-    SOURCES torch_unet.cc
+    SOURCES torch_training.cc torch_unet.cc
     DEPS codedvo_depthnet codedvo_torch)
 endif()
