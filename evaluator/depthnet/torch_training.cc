@@ -2,6 +2,7 @@
 #include "evaluator/depthnet/torch_training.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <random>
 #include <string>
