@@ -71,7 +71,6 @@ struct PartHeader {
   bool has_window = false;
   int64_t x_min = 0, y_min = 0, x_max = -1, y_max = -1;
   int compression = 0;
-  int64_t channels = 0;
   std::vector<ExrChannel> channel_list;
   bool tiled = false;
   int64_t tile_x = 0, tile_y = 0;
@@ -179,7 +178,6 @@ void ReadAttributeValue(const std::string& name, const std::string& type, uint64
     part->chunk_count = LittleInt32(bytes->At(offset, 4));
   } else if (name == "channels" && type == "chlist") {
     part->channel_list = ReadChannelList(bytes, offset, offset + size, path);
-    part->channels = static_cast<int64_t>(part->channel_list.size());
   }
 }
 
@@ -223,7 +221,8 @@ int64_t CheckedChunks(const PartHeader& part, size_t index, const fs::path& path
   if (!part.has_window) ThrowFileError(path, what + " has no dataWindow attribute");
   const int64_t width = part.x_max - part.x_min + 1, height = part.y_max - part.y_min + 1;
   if (width < 1 || height < 1) ThrowFileError(path, what + " has an empty data window");
-  CheckImageSize(path, what + "'s data window", width, height, std::max<int64_t>(part.channels, 1));
+  CheckImageSize(path, what + "'s data window", width, height,
+                 std::max<int64_t>(static_cast<int64_t>(part.channel_list.size()), 1));
   if (part.chunk_count >= 0) return part.chunk_count;
   if (part.tiled) {
     if (part.tile_x < 1 || part.tile_y < 1)

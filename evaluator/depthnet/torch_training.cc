@@ -84,8 +84,9 @@ double Trainer::TrainEpoch(const std::vector<SampleTensors>& samples,
     const torch::Tensor loss = DepthLossTensor(prediction, torch::stack(depths), options_.loss);
     loss.backward();
     optimiser_.step();
-    total += loss.item<double>();
-    if (progress) progress(b + 1, batches, loss.item<double>());
+    const double value = loss.item<double>();
+    total += value;
+    if (progress) progress(b + 1, batches, value);
   }
   ++epochs_done_;
   return total / batches;

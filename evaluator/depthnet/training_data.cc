@@ -87,7 +87,6 @@ TrainingSet ListTrainingSet(const fs::path& root, InputKind input,
     CheckSample(sample, &set);
     set.samples.push_back(std::move(sample));
   }
-  if (set.samples.empty()) ThrowFileError(root, "no frames to train on");
   return set;
 }
 
