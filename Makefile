@@ -11,6 +11,11 @@ CMAKE_FLAGS ?=
 # test (no recovery); LeakSanitizer runs at every exit, with only the third-party leaks of
 # tests/sanitize/lsan.supp suppressed.
 SANITIZE_DIR ?= build-sanitize
+# The sanitizer build is also the build without libtorch (-DCODEDVO_WITH_TORCH=OFF) that CI must
+# configure and build (issue 12): its suite then checks train / predict's message for that case.
+# libtorch itself is not instrumented, and the depth net's own code (the loop, the run files,
+# prediction) is in the libtorch-free target that this build tests under the sanitizers.
+SANITIZE_TORCH ?= OFF
 # The suite takes full malloc stacks (fast_unwind_on_malloc=0, about 10 % slower): the fast
 # unwinder stops in uninstrumented libstdc++, before the OpenImageIO frame the suppression names.
 # The fuzz targets keep fast stacks (5x more executions): none of them reaches that leak, since
@@ -41,7 +46,8 @@ test: build
 sanitize-configure: setup
 	@scripts/setup fuzz
 	@cmake -S . -B $(SANITIZE_DIR) -DCODEDVO_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++ \
-	  -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g" $(CMAKE_FLAGS) >/dev/null
+	  -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g" \
+	  -DCODEDVO_WITH_TORCH=$(SANITIZE_TORCH) $(CMAKE_FLAGS) >/dev/null
 
 test-sanitize: sanitize-configure
 	@$(call SANITIZE_ENV,:fast_unwind_on_malloc=0) cmake --build $(SANITIZE_DIR) -j $(JOBS)

@@ -2,11 +2,17 @@
 add_executable(codedvo main.cc bank_flags.cc flag_checks.cc flag_names.cc psf_command.cc code_command.cc
   example_command.cc
   eval_command.cc eval_inputs.cc plot_command.cc table_command.cc
-  scene_command.cc render_command.cc odometry_command.cc)
+  scene_command.cc render_command.cc odometry_command.cc depth_net_flags.cc train_command.cc
+  predict_command.cc)
 target_include_directories(codedvo PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(codedvo PRIVATE codedvo_core codedvo_optics codedvo_evaluator CLI11::CLI11)
 # Renderer and scenes (render, scene); odometry (odometry).
 target_link_libraries(codedvo PRIVATE codedvo_scenes codedvo_renderer codedvo_odometry)
+# The depth net without libtorch (train, predict): they open its libtorch module at run time.
+target_link_libraries(codedvo PRIVATE codedvo_depthnet)
+if(CODEDVO_WITH_TORCH)
+  add_dependencies(codedvo codedvo_depthnet_module)
+endif()
 codedvo_warnings(codedvo)
 # codedvo_golden: regenerates tests/golden/ (make golden) and prints what changed.
 add_executable(codedvo_golden golden_main.cc)

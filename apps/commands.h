@@ -42,4 +42,10 @@ void AddRenderCommand(CLI::App& app, const CommandContext& context);
 // codedvo odometry: RGB-D visual odometry of a sequence into a TUM trajectory (odometry).
 void AddOdometryCommand(CLI::App& app, const CommandContext& context);
 
+// codedvo train: train the depth net into a run folder (evaluator/depthnet, libtorch module).
+void AddTrainCommand(CLI::App& app, const CommandContext& context);
+
+// codedvo predict: depth maps from a trained depth net (evaluator/depthnet, libtorch module).
+void AddPredictCommand(CLI::App& app, const CommandContext& context);
+
 }  // namespace codedvo::apps

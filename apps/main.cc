@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   codedvo::apps::AddSceneCommand(app, context);
   codedvo::apps::AddRenderCommand(app, context);
   codedvo::apps::AddOdometryCommand(app, context);
+  codedvo::apps::AddTrainCommand(app, context);
+  codedvo::apps::AddPredictCommand(app, context);
   codedvo::apps::AddTypeChecks(&app);
   // Exit status: 0 success (and --help, --version), 2 a bad command line, 1 bad data or a
   // failed stage. Every error is one line on stderr.

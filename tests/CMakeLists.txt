@@ -54,7 +54,12 @@ set_source_files_properties(odometry/synthetic_room.cc PROPERTIES COMPILE_OPTION
 # Depth net (issue 12): options, parameter count and reference losses; with libtorch, the
 # network itself and the tensor losses against the reference.
 codedvo_test(test_depthnet SOURCES depthnet/depth_losses_test.cc depthnet/training_data_test.cc
+  depthnet/training_run_test.cc
   DEPS codedvo_depthnet)
+# codedvo train / predict through the binary; without libtorch, their message saying so.
+codedvo_test(test_depthnet_cli SOURCES depthnet/cli_test.cc DEPS codedvo_core)
+target_compile_definitions(test_depthnet_cli PRIVATE
+  CODEDVO_WITH_TORCH=$<BOOL:${CODEDVO_WITH_TORCH}>)
 if(CODEDVO_WITH_TORCH)
   codedvo_test(test_depthnet_torch SOURCES depthnet/torch_unet_test.cc depthnet/torch_training_test.cc
     DEPS codedvo_depthnet_torch)

@@ -20,9 +20,8 @@ void DepthLossOptions::Check() const {
 OptionTable<DepthLossOptions> DepthLossOptions::Table() {
   using O = DepthLossOptions;
   OptionTable<O> t;
-  t.AddEnum(
-      "kind", [](O& o) -> LossKind& { return o.kind; }, kLossKindNames,
-      "Loss: l1 (mean absolute error) or dw (depth-weighted squared error, L_dw)");
+  t.AddEnum("kind", [](O& o) -> LossKind& { return o.kind; }, kLossKindNames,
+            "Loss: l1 (mean absolute error) or dw (depth-weighted squared error, L_dw)", {"loss"});
   t.AddEnum(
       "normalisation", [](O& o) -> WeightNormalisation& { return o.normalisation; },
       kWeightNormalisationNames,

@@ -1,101 +1,190 @@
-// The U-Net's training loop and inference; see torch_training.h.
+// The depth net in libtorch; see torch_training.h.
 #include "evaluator/depthnet/torch_training.h"
 
-#include <algorithm>
-#include <cmath>
-#include <numeric>
-#include <random>
+#include <fstream>
 #include <string>
 
-#include "core/depth_io.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
-#include "core/image_io.h"
+#include "core/json_fields.h"
 
 namespace codedvo::depthnet {
 namespace {
 
-// H x W x C float pixels -> C x H x W tensor (a copy).
-torch::Tensor ChannelsFirst(const Image& image) {
-  return torch::from_blob(const_cast<float*>(image.pixels.data()),
-                          {image.height, image.width, image.channels}, torch::kFloat)
-      .permute({2, 0, 1})
-      .contiguous();
+namespace fs = std::filesystem;
+
+constexpr char kInfoKey[] = "info";
+constexpr char kOptimiserKey[] = "optimizer";
+
+// N x C x H x W of inputs (each H x W x C, one size); throws naming both sizes otherwise.
+void CheckSameSize(const std::vector<const Image*>& images) {
+  Ensure(!images.empty(), "depth net: an empty batch");
+  for (const Image* image : images)
+    if (image->width != images[0]->width || image->height != images[0]->height ||
+        image->channels != images[0]->channels)
+      throw Error("depth net: a batch mixes sizes (" + std::to_string(images[0]->width) + "x" +
+                  std::to_string(images[0]->height) + " and " + std::to_string(image->width) + "x" +
+                  std::to_string(image->height) + ")");
 }
 
-// The order of the samples in epoch `epoch` and each one's flip, from the seed alone.
-std::vector<std::pair<int, bool>> EpochPlan(size_t count, uint64_t seed, int epoch, bool flip) {
-  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(epoch) + 1);
-  std::vector<int> order(count);
-  std::iota(order.begin(), order.end(), 0);
-  for (size_t i = count; i > 1; --i)  // Fisher-Yates with our own draws: the same everywhere.
-    std::swap(order[i - 1], order[rng() % i]);
-  std::vector<std::pair<int, bool>> plan;
-  for (int index : order)
-    plan.push_back({index, flip && (rng() & 1)});
-  return plan;
+std::vector<const Image*> Pointers(const std::vector<Image>& images) {
+  std::vector<const Image*> pointers;
+  for (const Image& image : images)
+    pointers.push_back(&image);
+  return pointers;
+}
+
+// Adam's state per parameter, keyed by the parameter's index. libtorch's own Adam::save keys it
+// by the parameters' addresses, in a hash map's order, so the same state would give other bytes
+// in every run.
+std::string AdamStateKey(const torch::Tensor& p) {
+  return c10::guts::to_string(p.unsafeGetTensorImpl());
+}
+
+void WriteAdam(torch::optim::Adam& adam, const std::vector<torch::Tensor>& parameters,
+               torch::serialize::OutputArchive* archive) {
+  for (size_t i = 0; i < parameters.size(); ++i) {
+    const auto found = adam.state().find(AdamStateKey(parameters[i]));
+    if (found == adam.state().end()) continue;  // No step yet.
+    const auto& state = static_cast<const torch::optim::AdamParamState&>(*found->second);
+    const std::string key = std::to_string(i) + ".";
+    archive->write(key + "step", c10::IValue(state.step()));
+    archive->write(key + "exp_avg", state.exp_avg(), true);
+    archive->write(key + "exp_avg_sq", state.exp_avg_sq(), true);
+  }
+}
+
+void ReadAdam(torch::serialize::InputArchive& archive, const std::vector<torch::Tensor>& parameters,
+              torch::optim::Adam* adam) {
+  adam->state().clear();
+  for (size_t i = 0; i < parameters.size(); ++i) {
+    const std::string key = std::to_string(i) + ".";
+    c10::IValue step;
+    if (!archive.try_read(key + "step", step)) continue;
+    auto state = std::make_unique<torch::optim::AdamParamState>();
+    state->step(step.toInt());
+    torch::Tensor exp_avg, exp_avg_sq;
+    archive.read(key + "exp_avg", exp_avg, true);
+    archive.read(key + "exp_avg_sq", exp_avg_sq, true);
+    state->exp_avg(exp_avg);
+    state->exp_avg_sq(exp_avg_sq);
+    adam->state()[AdamStateKey(parameters[i])] = std::move(state);
+  }
 }
 
 }  // namespace
 
-SampleTensors LoadSample(const TrainingSample& sample) {
-  const Image image = ReadImage(sample.image);
-  if (image.channels != 3)
-    ThrowFileError(sample.image, "the input image must have 3 channels (RGB), found " +
-                                     std::to_string(image.channels));
-  Image depth = ReadDepth(sample.depth, sample.depth_scale);
-  for (float& d : depth.pixels)
-    if (!std::isfinite(d) || d < 0.0f) d = 0.0f;  // Invalid: left out of the loss.
-  if (depth.width != image.width || depth.height != image.height)
-    ThrowFileError(sample.depth, "depth size differs from its image " + sample.image.string());
-  return {ChannelsFirst(image), ChannelsFirst(depth)};
+torch::Tensor ImagesToTensor(const std::vector<const Image*>& images) {
+  CheckSameSize(images);
+  std::vector<torch::Tensor> tensors;
+  for (const Image* image : images)
+    tensors.push_back(torch::from_blob(const_cast<float*>(image->pixels.data()),
+                                       {image->height, image->width, image->channels},
+                                       torch::kFloat)
+                          .permute({2, 0, 1}));
+  return torch::stack(tensors).contiguous();  // A copy: the images may go.
 }
 
-void TrainerOptions::Check() const {
-  unet.Check();
-  loss.Check();
-  Ensure(batch >= 1, "trainer options: batch must be >= 1, got " + std::to_string(batch));
-  Ensure(std::isfinite(learning_rate) && learning_rate > 0,
-         "trainer options: learning_rate must be positive, got " + NumberText(learning_rate));
-}
-
-Trainer::Trainer(const TrainerOptions& options)
-    : options_((options.Check(), options)),
-      net_((torch::manual_seed(options.seed), UNet(options.unet))),
-      optimiser_(net_->parameters(), torch::optim::AdamOptions(options.learning_rate)) {}
-
-double Trainer::TrainEpoch(const std::vector<SampleTensors>& samples,
-                           const std::function<void(int, int, double)>& progress) {
-  Ensure(!samples.empty(), "training: no samples");
-  net_->train();
-  const auto plan = EpochPlan(samples.size(), options_.seed, epochs_done_, options_.flip);
-  const int batches = static_cast<int>((plan.size() + options_.batch - 1) / options_.batch);
-  double total = 0.0;
-  for (int b = 0; b < batches; ++b) {
-    std::vector<torch::Tensor> inputs, depths;
-    for (size_t i = b * options_.batch; i < std::min(plan.size(), size_t(b + 1) * options_.batch);
-         ++i) {
-      const auto& [index, flipped] = plan[i];
-      const SampleTensors& s = samples[index];
-      inputs.push_back(flipped ? s.input.flip({2}) : s.input);
-      depths.push_back(flipped ? s.depth_m.flip({2}) : s.depth_m);
-    }
-    optimiser_.zero_grad();
-    const torch::Tensor prediction = ForwardPadded(net_, torch::stack(inputs));
-    const torch::Tensor loss = DepthLossTensor(prediction, torch::stack(depths), options_.loss);
-    loss.backward();
-    optimiser_.step();
-    const double value = loss.item<double>();
-    total += value;
-    if (progress) progress(b + 1, batches, value);
+std::vector<Image> TensorToImages(const torch::Tensor& batch) {
+  const torch::Tensor cpu = batch.to(torch::kCPU, torch::kFloat).contiguous();
+  std::vector<Image> images;
+  for (int64_t n = 0; n < cpu.size(0); ++n) {
+    Image image(static_cast<int>(cpu.size(3)), static_cast<int>(cpu.size(2)), 1);
+    std::copy_n(cpu[n].data_ptr<float>(), image.pixels.size(), image.pixels.data());
+    images.push_back(std::move(image));
   }
-  ++epochs_done_;
-  return total / batches;
+  return images;
 }
 
-torch::Tensor Trainer::Predict(const torch::Tensor& input) {
+TorchDepthNet::TorchDepthNet(const DepthNetSpec& spec)
+    : spec_((spec.Check(), spec)),
+      net_((torch::manual_seed(spec.seed), UNet(spec.unet))),
+      optimiser_(net_->parameters(), torch::optim::AdamOptions(spec.learning_rate)) {}
+
+double TorchDepthNet::TrainStep(const std::vector<const NetSample*>& batch) {
+  std::vector<const Image*> inputs, depths;
+  for (const NetSample* s : batch) {
+    inputs.push_back(&s->input);
+    depths.push_back(&s->depth_m);
+  }
+  folded_.reset();
+  net_->train();
+  optimiser_.zero_grad();
+  const torch::Tensor prediction = ForwardPadded(net_, ImagesToTensor(inputs));
+  const torch::Tensor loss = DepthLossTensor(prediction, ImagesToTensor(depths), spec_.loss);
+  loss.backward();
+  optimiser_.step();
+  return loss.item<double>();
+}
+
+std::vector<Image> TorchDepthNet::Predict(const std::vector<Image>& inputs) {
+  c10::InferenceMode inference;
+  if (!folded_) folded_.emplace(*net_);
+  const FoldedUNet& folded = *folded_;
+  return TensorToImages(ForwardPadded([&](const torch::Tensor& x) { return folded.Forward(x); },
+                                      ImagesToTensor(Pointers(inputs))));
+}
+
+std::vector<Image> TorchDepthNet::PredictUnfolded(const std::vector<Image>& inputs) {
   torch::NoGradGuard no_grad;
   net_->eval();
-  return ForwardPadded(net_, input.unsqueeze(0)).squeeze(0);
+  return TensorToImages(ForwardPadded(net_, ImagesToTensor(Pointers(inputs))));
+}
+
+void TorchDepthNet::Save(const fs::path& file, const nlohmann::json& info, bool with_optimiser) {
+  torch::serialize::OutputArchive archive;
+  net_->save(archive);
+  archive.write(kInfoKey, c10::IValue(info.dump()));
+  if (with_optimiser) {
+    torch::serialize::OutputArchive optimiser;
+    WriteAdam(optimiser_, net_->parameters(), &optimiser);
+    archive.write(kOptimiserKey, optimiser);
+  }
+  // Through a writer, not save_to(path): the archive's entries are named after the file it is
+  // saved to, and the temporary's name would make every file's bytes differ.
+  WriteFileAtomically(file, [&](const fs::path& temp) {
+    std::ofstream out(temp, std::ios::binary);
+    archive.save_to([&out](const void* data, size_t size) -> size_t {
+      out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
+      return out ? size : 0;
+    });
+    out.close();
+    if (!out) ThrowFileError(file, "cannot write the model");
+  });
+}
+
+int64_t TorchDepthNet::ParameterCount() const {
+  return TrainableParameterCount(*net_);
+}
+
+bool TorchDepthNet::Read(torch::serialize::InputArchive& archive) {
+  folded_.reset();
+  net_->load(archive);
+  torch::serialize::InputArchive optimiser;
+  if (!archive.try_read(kOptimiserKey, optimiser)) return false;
+  ReadAdam(optimiser, net_->parameters(), &optimiser_);
+  return true;
+}
+
+LoadedDepthNet LoadTorchDepthNet(const fs::path& file) {
+  LoadedDepthNet loaded;
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(file.string());
+    c10::IValue info;
+    if (!archive.try_read(kInfoKey, info) || !info.isString())
+      ThrowFileError(file, "not a codedvo depth-net model (no info record)");
+    loaded.info = ParseJsonText(info.toStringRef(), file.string());
+    if (!loaded.info.contains(kDepthNetSpecKey))
+      ThrowFileError(file, "not a codedvo depth-net model (its info has no net)");
+    auto net = std::make_unique<TorchDepthNet>(
+        DepthNetSpec::FromJson(loaded.info[kDepthNetSpecKey], file.string()));
+    loaded.had_optimiser = net->Read(archive);
+    loaded.net = std::move(net);
+  } catch (const c10::Error& e) {
+    ThrowFileError(file, "cannot read the model: " + OneLine(e.what_without_backtrace()));
+  }
+  return loaded;
 }
 
 }  // namespace codedvo::depthnet

@@ -1,58 +1,53 @@
-// Training and inference of the U-Net on a TrainingSet (training_data.h), in libtorch on the
-// CPU (or wherever libtorch's default device is): the released code's loop (trainer.py) with
-// Adam, batches of `batch` samples in a seeded shuffled order, and horizontal flips. Includes
-// torch/torch.h: only for the depth net's .cc files and tests.
+// The DepthNet interface (depth_net.h) in libtorch: the U-Net of torch_unet.h with Adam, on the
+// CPU (or wherever libtorch's default device is). Training steps run the module as the released
+// code does (trainer.py); prediction runs the BatchNorm-folded copy (FoldedUNet) in inference
+// mode. Files: a libtorch archive of the module's parameters and buffers (its state_dict names),
+// "info" (JSON text) and, for runs to resume, "optimizer" (Adam's moments and step counts).
+// Includes torch/torch.h: only for the depth net's .cc files, the module and tests.
 #pragma once
 
-#include <cstdint>
-#include <functional>
+#include <filesystem>
+#include <memory>
+#include <optional>
 #include <vector>
 
 #include <torch/torch.h>
 
-#include "evaluator/depthnet/depth_losses.h"
+#include "evaluator/depthnet/depth_net.h"
 #include "evaluator/depthnet/torch_unet.h"
-#include "evaluator/depthnet/training_data.h"
 
 namespace codedvo::depthnet {
 
-// A sample as tensors: input 3 x H x W in [0, 1] (the file's code values / 255 or / 65535),
-// depth 1 x H x W in metres (0 where invalid). Throws naming the file.
-struct SampleTensors {
-  torch::Tensor input, depth_m;
-};
-SampleTensors LoadSample(const TrainingSample& sample);
+// Images (H x W x C, all one size) as one N x C x H x W tensor, and back (N x 1 x H x W).
+torch::Tensor ImagesToTensor(const std::vector<const Image*>& images);
+std::vector<Image> TensorToImages(const torch::Tensor& batch);
 
-struct TrainerOptions {
-  UNetOptions unet;
-  DepthLossOptions loss;
-  int batch = 3;                // Samples per step (the paper's 3).
-  double learning_rate = 1e-4;  // Adam's step size (the paper's 1e-4).
-  bool flip = true;             // Flip each sample left-right with probability 1/2.
-  uint64_t seed = 0;            // The net's initial weights, the order and the flips.
-  // Throws naming the field unless batch >= 1 and learning_rate > 0, and as unet and loss do.
-  void Check() const;
-};
-
-// One net being trained, with its optimiser.
-class Trainer {
+class TorchDepthNet final : public DepthNet {
  public:
-  explicit Trainer(const TrainerOptions& options);
-  // One pass over the samples (loaded once by the caller, see LoadSample) in this epoch's
-  // seeded order; returns the mean of the batches' losses. progress(done, total, loss) after
-  // each batch, if given.
-  double TrainEpoch(const std::vector<SampleTensors>& samples,
-                    const std::function<void(int, int, double)>& progress = {});
-  // The net's depth for input (3 x H x W in [0, 1], any size), 1 x H x W metres, in eval mode.
-  torch::Tensor Predict(const torch::Tensor& input);
+  // A fresh net, initialised from torch's generator seeded with spec.seed. Throws as
+  // spec.Check().
+  explicit TorchDepthNet(const DepthNetSpec& spec);
+  double TrainStep(const std::vector<const NetSample*>& batch) override;
+  std::vector<Image> Predict(const std::vector<Image>& inputs) override;
+  void Save(const std::filesystem::path& file, const nlohmann::json& info,
+            bool with_optimiser) override;
+  int64_t ParameterCount() const override;
+
+  // The module's own eval-mode forward, BatchNorm unfolded: what Predict must agree with.
+  std::vector<Image> PredictUnfolded(const std::vector<Image>& inputs);
+  // Reads the parameters and buffers from archive, and Adam's state if it holds one (then
+  // returns true).
+  bool Read(torch::serialize::InputArchive& archive);
   UNet& net() { return net_; }
-  int epochs_done() const { return epochs_done_; }
 
  private:
-  TrainerOptions options_;
+  DepthNetSpec spec_;
   UNet net_;
   torch::optim::Adam optimiser_;
-  int epochs_done_ = 0;
+  std::optional<FoldedUNet> folded_;  // Made by Predict, dropped by TrainStep and Read.
 };
+
+// A file written by TorchDepthNet::Save. Throws naming the file if it is not one.
+LoadedDepthNet LoadTorchDepthNet(const std::filesystem::path& file);
 
 }  // namespace codedvo::depthnet

@@ -87,14 +87,82 @@ torch::Tensor UNetImpl::forward(const torch::Tensor& x) {
   return head_->forward(d);
 }
 
-torch::Tensor ForwardPadded(UNet& net, const torch::Tensor& x) {
+namespace {
+
+// The tensor of the module's parameter or buffer of this name (the released code's names).
+torch::Tensor Named(UNetImpl& net, const std::string& name) {
+  if (const torch::Tensor* p = net.named_parameters().find(name)) return p->detach();
+  if (const torch::Tensor* b = net.named_buffers().find(name)) return b->detach();
+  throw std::logic_error("U-Net has no tensor " + name);
+}
+
+// Conv `conv` followed by BatchNorm `bn` (prefixes of their names), folded (torch_unet.h).
+template <typename Conv>
+Conv Fold(UNetImpl& net, const std::string& conv, const std::string& bn) {
+  constexpr double kEps = 1e-5;  // torch::nn::BatchNorm2d's default.
+  const torch::Tensor scale =
+      Named(net, bn + ".weight") / torch::sqrt(Named(net, bn + ".running_var") + kEps);
+  const torch::Tensor weight = Named(net, conv + ".weight") * scale.reshape({-1, 1, 1, 1});
+  const torch::Tensor bias =
+      (Named(net, conv + ".bias") - Named(net, bn + ".running_mean")) * scale +
+      Named(net, bn + ".bias");
+  return {weight.contiguous(torch::MemoryFormat::ChannelsLast), bias.clone()};
+}
+
+}  // namespace
+
+FoldedUNet::FoldedUNet(UNetImpl& net) {
+  torch::NoGradGuard no_grad;
+  auto block = [&](const std::string& name, Conv* pair) {
+    pair[0] = Fold<Conv>(net, name + ".conv.0", name + ".conv.1");
+    pair[1] = Fold<Conv>(net, name + ".conv.3", name + ".conv.4");
+  };
+  for (int level = 0; level < 5; ++level)
+    block("Conv" + std::to_string(level + 1), encoder_[level]);
+  for (int step = 0; step < 4; ++step) {
+    const std::string name = std::to_string(5 - step);
+    up_[step] = Fold<Conv>(net, "Up" + name + ".up.1", "Up" + name + ".up.2");
+    block("Up_conv" + name, decoder_[step]);
+  }
+  head_ = {Named(net, "Conv_1x1.weight").contiguous(torch::MemoryFormat::ChannelsLast),
+           Named(net, "Conv_1x1.bias").clone()};
+}
+
+torch::Tensor FoldedUNet::Forward(const torch::Tensor& input) const {
+  auto conv = [](const torch::Tensor& x, const Conv& c, int64_t padding) {
+    return torch::conv2d(x, c.weight, c.bias, 1, padding);
+  };
+  auto conv_relu = [&](const torch::Tensor& x, const Conv& c) { return conv(x, c, 1).relu_(); };
+  auto block = [&](const torch::Tensor& x, const Conv* pair) {
+    return conv_relu(conv_relu(x, pair[0]), pair[1]);
+  };
+  torch::Tensor skips[5];
+  skips[0] = block(input.contiguous(torch::MemoryFormat::ChannelsLast), encoder_[0]);
+  for (int level = 1; level < 5; ++level)
+    skips[level] = block(torch::max_pool2d(skips[level - 1], 2, 2), encoder_[level]);
+  torch::Tensor d = skips[4];
+  for (int step = 0; step < 4; ++step) {
+    const torch::Tensor up =
+        conv_relu(torch::upsample_nearest2d(d, std::vector<int64_t>{d.size(2) * 2, d.size(3) * 2}),
+                  up_[step]);
+    d = block(torch::cat({skips[3 - step], up}, 1), decoder_[step]);
+  }
+  return conv(d, head_, 0).contiguous();
+}
+
+torch::Tensor ForwardPadded(const std::function<torch::Tensor(const torch::Tensor&)>& forward,
+                            const torch::Tensor& x) {
   const int64_t height = x.size(2), width = x.size(3);
   const int64_t pad_bottom = UNetPaddedSize(static_cast<int>(height)) - height;
   const int64_t pad_right = UNetPaddedSize(static_cast<int>(width)) - width;
-  if (pad_bottom == 0 && pad_right == 0) return net->forward(x);
+  if (pad_bottom == 0 && pad_right == 0) return forward(x);
   const torch::Tensor padded =
       F::pad(x, F::PadFuncOptions({0, pad_right, 0, pad_bottom}).mode(torch::kReplicate));
-  return net->forward(padded).slice(2, 0, height).slice(3, 0, width);
+  return forward(padded).slice(2, 0, height).slice(3, 0, width);
+}
+
+torch::Tensor ForwardPadded(UNet& net, const torch::Tensor& x) {
+  return ForwardPadded([&](const torch::Tensor& in) { return net->forward(in); }, x);
 }
 
 int64_t TrainableParameterCount(const torch::nn::Module& module) {

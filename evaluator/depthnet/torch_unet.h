@@ -5,6 +5,8 @@
 // own .cc files and their tests, never from a public header.
 #pragma once
 
+#include <functional>
+
 #include <torch/torch.h>
 
 #include "evaluator/depthnet/depth_losses.h"
@@ -53,8 +55,29 @@ class UNetImpl : public torch::nn::Module {
 };
 TORCH_MODULE(UNet);
 
-// The net's output for x of any size: x is padded on the bottom and right by replication up to
+// The net for inference, each BatchNorm folded into the convolution before it with the running
+// statistics: for a conv (W, b) then BatchNorm (gamma, beta, mean mu, variance v, eps),
+//   W' = W gamma / sqrt(v + eps),   b' = (b - mu) gamma / sqrt(v + eps) + beta,
+// so that conv'(x) = BN(conv(x)) in eval mode, with one pass over the activations fewer per
+// layer. Weights are kept channels-last (NHWC), which oneDNN's CPU convolutions run fastest.
+class FoldedUNet {
+ public:
+  // A copy of net's weights, folded; net may change afterwards without affecting it.
+  explicit FoldedUNet(UNetImpl& net);
+  // As UNetImpl::forward in eval mode; call under no-grad or inference mode.
+  torch::Tensor Forward(const torch::Tensor& x) const;
+
+ private:
+  struct Conv {
+    torch::Tensor weight, bias;
+  };
+  Conv encoder_[5][2], up_[4], decoder_[4][2], head_;
+};
+
+// forward's output for x of any size: x is padded on the bottom and right by replication up to
 // multiples of kUNetSizeMultiple, and the output cropped back to x's size.
+torch::Tensor ForwardPadded(const std::function<torch::Tensor(const torch::Tensor&)>& forward,
+                            const torch::Tensor& x);
 torch::Tensor ForwardPadded(UNet& net, const torch::Tensor& x);
 
 // The number of elements of every trainable parameter of the module.

@@ -1,6 +1,11 @@
 // The depth net's training samples; see training_data.h.
 #include "evaluator/depthnet/training_data.h"
 
+#include <algorithm>
+#include <cmath>
+
+#include "core/depth_io.h"
+
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/rgbd_frames.h"
@@ -11,8 +16,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The coded folder of root to read: the named one, or the only one.
-fs::path CodedFolder(const fs::path& root, const std::string& name) {
+}  // namespace
+
+fs::path ChooseCodedFolder(const fs::path& root, const std::string& name) {
   if (!name.empty()) {
     int layers = 0;
     std::string model;
@@ -34,6 +40,8 @@ fs::path CodedFolder(const fs::path& root, const std::string& name) {
   }
   return folders.front();
 }
+
+namespace {
 
 // The image of frame stem in folder, whatever its extension (.png first).
 fs::path FrameImage(const fs::path& folder, const std::string& stem) {
@@ -77,7 +85,8 @@ TrainingSet ListTrainingSet(const fs::path& root, InputKind input,
   TrainingSet set;
   set.root = root;
   set.layout = frames.layout;
-  set.image_folder = input == InputKind::kAif ? root / "rgb" : CodedFolder(root, coded_folder);
+  set.image_folder =
+      input == InputKind::kAif ? root / "rgb" : ChooseCodedFolder(root, coded_folder);
   for (const RgbdFrameFiles& frame : frames.frames) {
     TrainingSample sample;
     sample.stem = frame.stem;
@@ -88,6 +97,43 @@ TrainingSet ListTrainingSet(const fs::path& root, InputKind input,
     set.samples.push_back(std::move(sample));
   }
   return set;
+}
+
+Image CenterCrop(const Image& image, int crop_width, int crop_height, const std::string& context) {
+  if (crop_width == 0 && crop_height == 0) return image;
+  if (crop_width > image.width || crop_height > image.height)
+    throw Error(context + ": " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+                " is smaller than the crop " + std::to_string(crop_width) + "x" +
+                std::to_string(crop_height) + " (--size)");
+  const int left = static_cast<int>(std::nearbyint((image.width - crop_width) / 2.0));
+  const int top = static_cast<int>(std::nearbyint((image.height - crop_height) / 2.0));
+  Image crop(crop_width, crop_height, image.channels);
+  const size_t row = static_cast<size_t>(crop_width) * image.channels;
+  for (int y = 0; y < crop_height; ++y)
+    std::copy_n(image.pixels.data() + (size_t(top + y) * image.width + left) * image.channels, row,
+                crop.pixels.data() + y * row);
+  return crop;
+}
+
+void FlipLeftRight(Image* image) {
+  for (int y = 0; y < image->height; ++y)
+    for (int x = 0; x < image->width / 2; ++x)
+      for (int c = 0; c < image->channels; ++c)
+        std::swap(image->At(x, y, c), image->At(image->width - 1 - x, y, c));
+}
+
+NetSample LoadNetSample(const TrainingSample& sample, int crop_width, int crop_height) {
+  const Image image = ReadImage(sample.image);
+  if (image.channels != 3)
+    ThrowFileError(sample.image, "the input image must have 3 channels (RGB), found " +
+                                     std::to_string(image.channels));
+  Image depth = ReadDepth(sample.depth, sample.depth_scale);
+  if (depth.width != image.width || depth.height != image.height)
+    ThrowFileError(sample.depth, "depth size differs from its image " + sample.image.string());
+  for (float& d : depth.pixels)
+    if (!std::isfinite(d) || d < 0.0f) d = 0.0f;
+  return {CenterCrop(image, crop_width, crop_height, sample.image.string()),
+          CenterCrop(depth, crop_width, crop_height, sample.depth.string())};
 }
 
 }  // namespace codedvo::depthnet

@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "core/enum_names.h"
+#include "core/image.h"
+#include "evaluator/depthnet/depth_net.h"
 
 namespace codedvo::depthnet {
 
@@ -43,5 +45,23 @@ struct TrainingSet {
 // empty for the only one; ignored for kAif. Throws Error naming the folder or file.
 TrainingSet ListTrainingSet(const std::filesystem::path& root, InputKind input,
                             const std::string& coded_folder);
+
+// root's coded folder: the one named (a Codedphasecam-<D><Model> name), or else its only
+// Codedphasecam-* folder. Throws naming root when there is none, or several and no name.
+std::filesystem::path ChooseCodedFolder(const std::filesystem::path& root, const std::string& name);
+
+// The centre crop_width x crop_height of image, placed as torchvision's CenterCrop (the released
+// code's data.py): top = round((height - crop_height) / 2), halves to even. 0 x 0: image as it
+// is. Throws naming context when the crop is larger than the image.
+Image CenterCrop(const Image& image, int crop_width, int crop_height, const std::string& context);
+
+// Mirrors image left-right in place.
+void FlipLeftRight(Image* image);
+
+// A sample as the net takes it (depth_net.h): the image in [0, 1], its depth in metres with
+// NaN, infinite and negative values set to 0 (invalid, left out of the loss), both centre-cropped
+// to crop_width x crop_height (0 x 0: no crop). Throws naming the file for a wrong channel count
+// or a depth of another size.
+NetSample LoadNetSample(const TrainingSample& sample, int crop_width, int crop_height);
 
 }  // namespace codedvo::depthnet

@@ -25,6 +25,30 @@ TEST(TorchUNet, ParameterCountsMatchTheFormulaAndTheReleasedCode) {
   EXPECT_EQ(TrainableParameterCount(*UNet(UNetOptions{})), 34527041);
 }
 
+TEST(TorchUNet, TheLayersAreTheReleasedCodesAtWidth64) {
+  const UNet net(UNetOptions{});
+  int convs = 0, norms = 0, ups = 0, pools = 0;
+  std::vector<int64_t> encoder_out;
+  for (const auto& item : net->named_modules()) {
+    if (auto* conv = item.value()->as<torch::nn::Conv2d>()) {
+      ++convs;
+      if (item.key().rfind("Conv", 0) == 0 && item.key().find(".conv.3") != std::string::npos)
+        encoder_out.push_back(conv->options.out_channels());
+    }
+    norms += item.value()->as<torch::nn::BatchNorm2d>() != nullptr;
+    ups += item.value()->as<torch::nn::Upsample>() != nullptr;
+    pools += item.value()->as<torch::nn::MaxPool2d>() != nullptr;
+  }
+  // 5 encoder blocks x 2 + 4 up-convs + 4 decoder blocks x 2 + the 1x1 head; a BatchNorm after
+  // every 3x3 conv; one shared max-pool; one upsampling per decoder step.
+  EXPECT_EQ(convs, 23);
+  EXPECT_EQ(norms, 22);
+  EXPECT_EQ(ups, 4);
+  EXPECT_EQ(pools, 1);
+  EXPECT_EQ(encoder_out, (std::vector<int64_t>{64, 128, 256, 512, 1024}));
+  EXPECT_EQ(TrainableParameterCount(*net), 34527041);
+}
+
 TEST(TorchUNet, ParameterNamesAreTheReleasedCodes) {
   const UNet net(Width(4));
   const auto names = net->named_parameters().keys();
