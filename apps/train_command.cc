@@ -2,6 +2,7 @@
 // folders or CodedVO / NYU folders, validating each epoch with the evaluator's depth metrics,
 // into a run folder; --resume continues one. The net runs in the libtorch module
 // (evaluator/depthnet/depthnet_module.h), opened only here and in predict.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -82,6 +83,13 @@ nlohmann::json ScoresJson(const depthnet::ValidationScores& s) {
   return {{"l1", number(s.l1)}, {"l1_lt3", number(s.l1_lt3)}, {"delta1", number(s.delta1)}};
 }
 
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
 void WriteTrainRecord(const TrainFlags& f, const depthnet::TrainingRunSummary& s,
                       const CommandContext& context) {
   const nlohmann::json config = ReadJsonFile((f.out / depthnet::kRunConfigFile).string());
@@ -105,6 +113,7 @@ void WriteTrainRecord(const TrainFlags& f, const depthnet::TrainingRunSummary& s
                   {"best_epoch", best ? best->epoch : 0},
                   {"best_val", best ? ScoresJson(best->val) : nlohmann::json()},
                   {"train_seconds", s.train_seconds},
+                  {"step_seconds_median", Median(s.step_seconds)},
                   {"val_seconds", s.val_seconds},
                   {"samples_per_second", s.train_seconds > 0 ? samples / s.train_seconds : 0.0}};
   WriteRunRecord(f.out / "train.json", context.command_line, record);

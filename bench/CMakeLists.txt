@@ -9,6 +9,12 @@ configure_file(bench_code.py.in ${CMAKE_BINARY_DIR}/bin/bench_code @ONLY
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ
   WORLD_EXECUTE)
 add_custom_target(bench_code DEPENDS codedvo random_depth_rgbd)
+# bench_depthnet: codedvo predict and codedvo train (depth net, libtorch module) vs the released
+# U_Net under python3-torch (inference s/frame, training step, peak memory; a script, see
+# bench_depthnet.py.in and codedvo_unet_peer.py).
+configure_file(bench_depthnet.py.in ${CMAKE_BINARY_DIR}/bin/bench_depthnet @ONLY
+  FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ
+  WORLD_EXECUTE)
 # bench_denoise: render --denoise at 8 spp vs 64 spp (error, texture detail, cost, ORB-SLAM2 ATE;
 # a script, see bench_denoise.py.in).
 configure_file(bench_denoise.py.in ${CMAKE_BINARY_DIR}/bin/bench_denoise @ONLY

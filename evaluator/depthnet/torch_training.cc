@@ -34,6 +34,17 @@ std::vector<const Image*> Pointers(const std::vector<Image>& images) {
   return pointers;
 }
 
+// net moved to device, its 4-D weights in channels-last (NHWC) layout: oneDNN's CPU
+// convolutions, forward and backward, run ~25 % faster on it (measured on the width-64 net,
+// batch 3 at 320x240, 2 threads). Adam's moments take their parameter's layout.
+UNet OnDevice(UNet net, const torch::Device& device) {
+  torch::NoGradGuard no_grad;
+  net->to(device);
+  for (torch::Tensor& p : net->parameters())
+    if (p.dim() == 4) p.set_data(p.contiguous(torch::MemoryFormat::ChannelsLast));
+  return net;
+}
+
 // Adam's state per parameter, keyed by the parameter's index. libtorch's own Adam::save keys it
 // by the parameters' addresses, in a hash map's order, so the same state would give other bytes
 // in every run.
@@ -66,13 +77,18 @@ void ReadAdam(torch::serialize::InputArchive& archive, const std::vector<torch::
     torch::Tensor exp_avg, exp_avg_sq;
     archive.read(key + "exp_avg", exp_avg, true);
     archive.read(key + "exp_avg_sq", exp_avg_sq, true);
-    state->exp_avg(exp_avg);
-    state->exp_avg_sq(exp_avg_sq);
+    const auto layout = parameters[i].suggest_memory_format();
+    state->exp_avg(exp_avg.contiguous(layout));
+    state->exp_avg_sq(exp_avg_sq.contiguous(layout));
     adam->state()[AdamStateKey(parameters[i])] = std::move(state);
   }
 }
 
 }  // namespace
+
+torch::Device DepthNetDevice() {
+  return torch::cuda::is_available() ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
+}
 
 torch::Tensor ImagesToTensor(const std::vector<const Image*>& images) {
   CheckSameSize(images);
@@ -98,7 +114,8 @@ std::vector<Image> TensorToImages(const torch::Tensor& batch) {
 
 TorchDepthNet::TorchDepthNet(const DepthNetSpec& spec)
     : spec_((spec.Check(), spec)),
-      net_((torch::manual_seed(spec.seed), UNet(spec.unet))),
+      device_(DepthNetDevice()),
+      net_((torch::manual_seed(spec.seed), OnDevice(UNet(spec.unet), device_))),
       optimiser_(net_->parameters(), torch::optim::AdamOptions(spec.learning_rate)) {}
 
 double TorchDepthNet::TrainStep(const std::vector<const NetSample*>& batch) {
@@ -110,8 +127,10 @@ double TorchDepthNet::TrainStep(const std::vector<const NetSample*>& batch) {
   folded_.reset();
   net_->train();
   optimiser_.zero_grad();
-  const torch::Tensor prediction = ForwardPadded(net_, ImagesToTensor(inputs));
-  const torch::Tensor loss = DepthLossTensor(prediction, ImagesToTensor(depths), spec_.loss);
+  const torch::Tensor prediction = ForwardPadded(
+      net_, ImagesToTensor(inputs).to(device_).contiguous(torch::MemoryFormat::ChannelsLast));
+  const torch::Tensor loss =
+      DepthLossTensor(prediction, ImagesToTensor(depths).to(device_), spec_.loss);
   loss.backward();
   optimiser_.step();
   return loss.item<double>();
@@ -122,13 +141,13 @@ std::vector<Image> TorchDepthNet::Predict(const std::vector<Image>& inputs) {
   if (!folded_) folded_.emplace(*net_);
   const FoldedUNet& folded = *folded_;
   return TensorToImages(ForwardPadded([&](const torch::Tensor& x) { return folded.Forward(x); },
-                                      ImagesToTensor(Pointers(inputs))));
+                                      ImagesToTensor(Pointers(inputs)).to(device_)));
 }
 
 std::vector<Image> TorchDepthNet::PredictUnfolded(const std::vector<Image>& inputs) {
   torch::NoGradGuard no_grad;
   net_->eval();
-  return TensorToImages(ForwardPadded(net_, ImagesToTensor(Pointers(inputs))));
+  return TensorToImages(ForwardPadded(net_, ImagesToTensor(Pointers(inputs)).to(device_)));
 }
 
 void TorchDepthNet::Save(const fs::path& file, const nlohmann::json& info, bool with_optimiser) {
@@ -160,6 +179,7 @@ int64_t TorchDepthNet::ParameterCount() const {
 bool TorchDepthNet::Read(torch::serialize::InputArchive& archive) {
   folded_.reset();
   net_->load(archive);
+  net_ = OnDevice(net_, device_);
   torch::serialize::InputArchive optimiser;
   if (!archive.try_read(kOptimiserKey, optimiser)) return false;
   ReadAdam(optimiser, net_->parameters(), &optimiser_);
@@ -170,7 +190,7 @@ LoadedDepthNet LoadTorchDepthNet(const fs::path& file) {
   LoadedDepthNet loaded;
   try {
     torch::serialize::InputArchive archive;
-    archive.load_from(file.string());
+    archive.load_from(file.string(), DepthNetDevice());
     c10::IValue info;
     if (!archive.try_read(kInfoKey, info) || !info.isString())
       ThrowFileError(file, "not a codedvo depth-net model (no info record)");

@@ -1,5 +1,5 @@
 // The DepthNet interface (depth_net.h) in libtorch: the U-Net of torch_unet.h with Adam, on the
-// CPU (or wherever libtorch's default device is). Training steps run the module as the released
+// CPU (or a CUDA GPU, see DepthNetDevice). Training steps run the module as the released
 // code does (trainer.py); prediction runs the BatchNorm-folded copy (FoldedUNet) in inference
 // mode. Files: a libtorch archive of the module's parameters and buffers (its state_dict names),
 // "info" (JSON text) and, for runs to resume, "optimizer" (Adam's moments and step counts).
@@ -17,6 +17,10 @@
 #include "evaluator/depthnet/torch_unet.h"
 
 namespace codedvo::depthnet {
+
+// Where the net runs: the first CUDA GPU when libtorch was built with CUDA and sees one, else
+// the CPU. (Only the CPU is tested here.)
+torch::Device DepthNetDevice();
 
 // Images (H x W x C, all one size) as one N x C x H x W tensor, and back (N x 1 x H x W).
 torch::Tensor ImagesToTensor(const std::vector<const Image*>& images);
@@ -42,6 +46,7 @@ class TorchDepthNet final : public DepthNet {
 
  private:
   DepthNetSpec spec_;
+  torch::Device device_;  // DepthNetDevice().
   UNet net_;
   torch::optim::Adam optimiser_;
   std::optional<FoldedUNet> folded_;  // Made by Predict, dropped by TrainStep and Read.

@@ -221,7 +221,8 @@ TrainingRunSummary TrainEpochs(Run& run, DepthScorer* scorer, const TrainingHook
       const double loss = run.net->TrainStep(pointers);
       total += loss;
       samples_done += static_cast<int64_t>(batch.size());
-      summary.train_seconds += SecondsSince(batch_start);
+      summary.step_seconds.push_back(SecondsSince(batch_start));
+      summary.train_seconds += summary.step_seconds.back();
       char status[128];
       std::snprintf(status, sizeof status, "epoch %d/%d, loss %.4g, %.2f samples/s", epoch + 1,
                     o.epochs, loss, samples_done / std::max(summary.train_seconds, 1e-9));

@@ -82,7 +82,8 @@ struct TrainingRunSummary {
   int epochs_this_call = 0;      // Epochs trained by this call.
   int samples_per_epoch = 0;
   int64_t parameters = 0;
-  double train_seconds = 0.0;  // This call's training steps (for samples per second).
+  double train_seconds = 0.0;        // This call's training steps (for samples per second).
+  std::vector<double> step_seconds;  // Each step of this call: loading its batch, the step.
   double val_seconds = 0.0;
 };
 
