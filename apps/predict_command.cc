@@ -46,6 +46,13 @@ fs::path OutputFolder(const PredictFlags& f, const depthnet::PredictionFrames& f
   }
 }
 
+// <folder>.json beside the folder ("out/" and "out" alike).
+fs::path RecordBeside(const fs::path& folder) {
+  fs::path normal = folder.lexically_normal();
+  if (normal.filename().empty()) normal = normal.parent_path();
+  return normal.parent_path() / (normal.filename().string() + ".json");
+}
+
 void RunPredict(const PredictFlags& f, const CommandContext& context) {
   const depthnet::DepthNetModule module("predict");
   depthnet::LoadedDepthNet loaded = module.Load(f.model, f.threads);
@@ -83,7 +90,7 @@ void RunPredict(const PredictFlags& f, const CommandContext& context) {
   record.stats = {{"frames", frames.images.size()},
                   {"seconds", seconds},
                   {"fps", seconds > 0 ? frames.images.size() / seconds : 0.0}};
-  WriteRunRecord(out.string() + ".json", context.command_line, record);
+  WriteRunRecord(RecordBeside(out), context.command_line, record);
   if (!f.quiet)
     std::printf("predict: %zu frames, %.2f fps -> %s\n", frames.images.size(),
                 seconds > 0 ? frames.images.size() / seconds : 0.0, out.string().c_str());

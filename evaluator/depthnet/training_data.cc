@@ -31,7 +31,7 @@ fs::path ChooseCodedFolder(const fs::path& root, const std::string& name) {
   }
   const std::vector<fs::path> folders = SequenceFolder{root}.CodedFolders();
   if (folders.empty())
-    ThrowFileError(root, "no Codedphasecam-* folder (run codedvo code, or use --input aif)");
+    ThrowFileError(root, "no Codedphasecam-* folder for a net of coded input (run codedvo code)");
   if (folders.size() > 1) {
     std::string names;
     for (const fs::path& f : folders)

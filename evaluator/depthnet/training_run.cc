@@ -199,7 +199,7 @@ TrainingRunSummary TrainEpochs(Run& run, DepthScorer* scorer, const TrainingHook
   ProgressBar bar("train", std::max(0, o.epochs - first_epoch) * batches, hooks.progress_bar);
   double best = std::numeric_limits<double>::infinity();
   for (const EpochRecord& r : run.log)
-    if (r.best) best = run.val.empty() ? best : BestScore(r.val);
+    if (r.best && !run.val.empty() && !std::isnan(BestScore(r.val))) best = BestScore(r.val);
   int64_t samples_done = 0;
   for (int epoch = first_epoch; epoch < o.epochs; ++epoch) {
     const auto plan = EpochPlan(samples.size(), o.net.seed, epoch, o.flip);
@@ -236,8 +236,9 @@ TrainingRunSummary TrainEpochs(Run& run, DepthScorer* scorer, const TrainingHook
     record.val = Validate(run, scorer);
     summary.val_seconds += SecondsSince(val_start);
     const double score = BestScore(record.val);
-    record.best = run.val.empty() || score < best;
-    if (record.best && !run.val.empty()) best = score;
+    // Without validation, or while no epoch could be scored (no valid pixel), the latest.
+    record.best = run.val.empty() || score < best || (std::isnan(score) && std::isinf(best));
+    if (record.best && !run.val.empty() && !std::isnan(score)) best = score;
     run.log.push_back(record);
     SaveEpoch(run);
     ++summary.epochs_this_call;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <set>
 
 #include "core/atomic_file.h"
@@ -78,7 +79,7 @@ DepthNetMaker ConstantMaker() {
 // Scores from a script, one per epoch, recording what it was given.
 class ScriptedScorer final : public DepthScorer {
  public:
-  std::vector<double> l1_lt3;
+  std::vector<double> l1_lt3, l1;  // l1: 1 if empty.
   int frames = 0, takes = 0;
   void Add(const Image& gt, const Image& pred, const std::string&) override {
     EXPECT_EQ(gt.width, pred.width);
@@ -86,7 +87,7 @@ class ScriptedScorer final : public DepthScorer {
   }
   ValidationScores Take() override {
     ValidationScores s;
-    s.l1 = 1.0;
+    s.l1 = l1.empty() ? 1.0 : l1.at(takes);
     s.l1_lt3 = l1_lt3.at(takes++);
     s.delta1 = 0.5;
     return s;
@@ -200,6 +201,24 @@ TEST(TrainingRun, WritesTheRunsFilesAndKeepsTheBestEpoch) {
               StartTraining(o, {dir.path() / "train"}, {}, run, ConstantMaker(), &scorer, hooks);
             }).find("last.pt: the run folder holds a run already: continue it with --resume"),
             std::string::npos);
+}
+
+TEST(TrainingRun, UntilAnEpochCanBeScoredBestPtFollowsTheLatest) {
+  testing::TempDir dir;
+  WriteSequence(dir.path() / "train", 2);
+  WriteSequence(dir.path() / "val", 1);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  ScriptedScorer scorer;
+  scorer.l1_lt3 = {nan, nan, nan, nan, nan};
+  scorer.l1 = {nan, nan, 0.7, nan, 0.8};  // No valid pixel in epochs 1, 2 and 4.
+  const TrainingRunSummary s =
+      StartTraining(Options(5), {dir.path() / "train"}, {dir.path() / "val"}, dir.path() / "run",
+                    ConstantMaker(), &scorer, {});
+  std::vector<bool> best;
+  for (const EpochRecord& r : s.log)
+    best.push_back(r.best);
+  EXPECT_EQ(best, (std::vector<bool>{true, true, true, false, false}));
+  EXPECT_EQ(ReadJsonFile((dir.path() / "run" / "best.pt").string())["info"]["epochs_done"], 3);
 }
 
 TEST(TrainingRun, AResumedRunWritesWhatAnUninterruptedOneDoes) {
