@@ -1,17 +1,10 @@
 // The depth net's libtorch module (codedvo_depthnet_module.so): the entry points that
-// depthnet_module.h looks up, over torch_training.h's TorchDepthNet.
-#include <torch/torch.h>
+// depthnet_module.h looks up, over torch_training.h's TorchDepthNet (through torch_factory.h,
+// so that this file does not include torch/torch.h).
+#include <type_traits>
 
 #include "evaluator/depthnet/depthnet_module.h"
-#include "evaluator/depthnet/torch_training.h"
-
-namespace {
-
-void SetThreads(int threads) {
-  if (threads > 0) torch::set_num_threads(threads);
-}
-
-}  // namespace
+#include "evaluator/depthnet/torch_factory.h"
 
 extern "C" {
 
@@ -22,14 +15,12 @@ __attribute__((visibility("default"))) int codedvo_depthnet_abi() {
 __attribute__((visibility("default"))) void codedvo_depthnet_create(
     const codedvo::depthnet::DepthNetSpec& spec, int threads,
     std::unique_ptr<codedvo::depthnet::DepthNet>* net) {
-  SetThreads(threads);
-  *net = std::make_unique<codedvo::depthnet::TorchDepthNet>(spec);
+  *net = codedvo::depthnet::CreateTorchDepthNet(spec, threads);
 }
 
 __attribute__((visibility("default"))) void codedvo_depthnet_load(
     const std::filesystem::path& file, int threads, codedvo::depthnet::LoadedDepthNet* loaded) {
-  SetThreads(threads);
-  *loaded = codedvo::depthnet::LoadTorchDepthNet(file);
+  *loaded = codedvo::depthnet::LoadTorchDepthNet(file, threads);
 }
 
 }  // extern "C"

@@ -1,6 +1,8 @@
 // The depth net in libtorch; see torch_training.h.
 #include "evaluator/depthnet/torch_training.h"
 
+#include "evaluator/depthnet/torch_factory.h"
+
 #include <fstream>
 #include <string>
 
@@ -205,6 +207,24 @@ LoadedDepthNet LoadTorchDepthNet(const fs::path& file) {
     ThrowFileError(file, "cannot read the model: " + OneLine(e.what_without_backtrace()));
   }
   return loaded;
+}
+
+namespace {
+
+void SetThreads(int threads) {
+  if (threads > 0) torch::set_num_threads(threads);
+}
+
+}  // namespace
+
+std::unique_ptr<DepthNet> CreateTorchDepthNet(const DepthNetSpec& spec, int threads) {
+  SetThreads(threads);
+  return std::make_unique<TorchDepthNet>(spec);
+}
+
+LoadedDepthNet LoadTorchDepthNet(const fs::path& file, int threads) {
+  SetThreads(threads);
+  return LoadTorchDepthNet(file);
 }
 
 }  // namespace codedvo::depthnet
