@@ -78,11 +78,6 @@ void CheckResumeFlags(const TrainFlags& f) {
                        "--threads may be given");
 }
 
-nlohmann::json ScoresJson(const depthnet::ValidationScores& s) {
-  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-  return {{"l1", number(s.l1)}, {"l1_lt3", number(s.l1_lt3)}, {"delta1", number(s.delta1)}};
-}
-
 double Median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
@@ -111,7 +106,7 @@ void WriteTrainRecord(const TrainFlags& f, const depthnet::TrainingRunSummary& s
                   {"parameters", s.parameters},
                   {"final_train_loss", s.log.empty() ? 0.0 : s.log.back().train_loss},
                   {"best_epoch", best ? best->epoch : 0},
-                  {"best_val", best ? ScoresJson(best->val) : nlohmann::json()},
+                  {"best_val", best ? depthnet::ValidationScoresJson(best->val) : nlohmann::json()},
                   {"train_seconds", s.train_seconds},
                   {"step_seconds_median", Median(s.step_seconds)},
                   {"val_seconds", s.val_seconds},

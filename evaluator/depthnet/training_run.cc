@@ -34,16 +34,12 @@ double NumberOrNaN(const json& value) {
   return value.is_number() ? value.get<double>() : std::numeric_limits<double>::quiet_NaN();
 }
 
-json ScoresJson(const ValidationScores& s) {
-  return {{"l1", Number(s.l1)}, {"l1_lt3", Number(s.l1_lt3)}, {"delta1", Number(s.delta1)}};
-}
-
 json LogJson(const std::vector<EpochRecord>& log) {
   json rows = json::array();
   for (const EpochRecord& r : log)
     rows.push_back({{"epoch", r.epoch},
                     {"train_loss", Number(r.train_loss)},
-                    {"val", ScoresJson(r.val)},
+                    {"val", ValidationScoresJson(r.val)},
                     {"best", r.best}});
   return rows;
 }
@@ -106,8 +102,7 @@ json ConfigJson(const Run& run) {
           {"options", TrainingOptions::Table().ToJson(run.options)},
           {"data", PathStrings(run.data_dirs)},
           {"val", PathStrings(run.val_dirs)},
-          {"parameters",
-           run.net ? run.net->ParameterCount() : UNetParameterCount(run.options.net.unet)}};
+          {"parameters", run.net->ParameterCount()}};
 }
 
 // What last.pt and best.pt carry besides the weights: the spec Load builds the net from, the
@@ -249,6 +244,10 @@ TrainingRunSummary TrainEpochs(Run& run, DepthScorer* scorer, const TrainingHook
 }
 
 }  // namespace
+
+nlohmann::json ValidationScoresJson(const ValidationScores& s) {
+  return {{"l1", Number(s.l1)}, {"l1_lt3", Number(s.l1_lt3)}, {"delta1", Number(s.delta1)}};
+}
 
 void TrainingOptions::Check() const {
   net.Check();

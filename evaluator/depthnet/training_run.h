@@ -51,6 +51,9 @@ struct ValidationScores {
   double delta1 = std::numeric_limits<double>::quiet_NaN();  // Fraction with ratio < 1.25.
 };
 
+// {"l1", "l1_lt3", "delta1"}, NaN written as null (as log.csv's rows in last.pt's info).
+nlohmann::json ValidationScoresJson(const ValidationScores& scores);
+
 // Scores predictions frame by frame: the evaluator's depth metrics, passed in by apps (this
 // target uses only core).
 class DepthScorer {
