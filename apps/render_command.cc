@@ -91,7 +91,7 @@ nlohmann::json SourceJson(const RenderFlags& f, const RenderRun& run) {
 }
 
 RunRecord RenderRecord(const RenderFlags& f, const RenderRun& run,
-                       const renderer::SequenceStats& stats) {
+                       const renderer::PathTracer& tracer, const renderer::SequenceStats& stats) {
   RunRecord record;
   record.stage = "render";
   record.inputs = {{"scene", f.scene}, {"trajectory", f.trajectory}};
@@ -111,6 +111,11 @@ RunRecord RenderRecord(const RenderFlags& f, const RenderRun& run,
                   {"rays", stats.rays},
                   {"mrays_per_s", stats.seconds > 0 ? stats.rays / stats.seconds / 1e6 : 0.0},
                   {"depth", stats.depth.ToJson()}};
+  if (const renderer::SkyGuide* guide = tracer.sky_guide())
+    record.stats["sky_guide"] = {{"histograms", guide->histograms()},
+                                 {"no_sky_slots", guide->no_sky_slots()},
+                                 {"training_rays", guide->training_rays()},
+                                 {"seconds", tracer.sky_guide_seconds()}};
   return record;
 }
 
@@ -150,7 +155,7 @@ void RunRender(const RenderFlags& f, const CommandContext& context) {
       renderer::LoadTrajectory({f.trajectory, f.frames, run.handheld}, scene, tracer.caster());
   const renderer::SequenceStats stats =
       renderer::RenderSequence(tracer, run.camera, poses, run.sequence, SourceJson(f, run));
-  const RunRecord record = RenderRecord(f, run, stats);
+  const RunRecord record = RenderRecord(f, run, tracer, stats);
   const renderer::SequenceOptions& seq = run.sequence;
   const std::string name = seq.shard_count == 1
                                ? "render.json"

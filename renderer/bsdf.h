@@ -69,6 +69,27 @@ inline void SinCos2Pi(float u, float* sin_out, float* cos_out) {
   std::memcpy(cos_out, &cos_bits, 4);
 }
 
+// Orthonormal basis (t, b) completing unit n (Duff et al., "Building an Orthonormal Basis,
+// Revisited", JCGT 6(1) 2017).
+inline void Basis(Vec3f n, Vec3f* t, Vec3f* b) {
+  const float sign = std::copysign(1.0f, n.z);
+  const float a = -1.0f / (sign + n.z);
+  const float bb = n.x * n.y * a;
+  *t = {1.0f + sign * n.x * n.x * a, sign * bb, -sign * n.x};
+  *b = {bb, sign + n.y * n.y * a, -n.y};
+}
+
+// Cosine-weighted direction about unit n from (u, v) in [0, 1)^2 (Malley's method: a uniform
+// point on the unit disk lifted to the hemisphere); density cos(w, n) / pi.
+inline Vec3f CosineAbout(Vec3f n, float u, float v) {
+  const float r = std::sqrt(u), z = std::sqrt(MaxF(0.0f, 1.0f - u));
+  float sin_phi, cos_phi;
+  SinCos2Pi(v, &sin_phi, &cos_phi);
+  Vec3f t, b;
+  Basis(n, &t, &b);
+  return t * (r * cos_phi) + b * (r * sin_phi) + n * z;
+}
+
 enum class MaterialModel { kGltf, kBlender };
 inline constexpr EnumEntry<MaterialModel> kMaterialModelNames[] = {
     {MaterialModel::kGltf, "gltf"}, {MaterialModel::kBlender, "blender"}};

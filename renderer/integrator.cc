@@ -17,6 +17,7 @@
 #include "renderer/ray_caster.h"
 #include "renderer/sampler.h"
 #include "renderer/shading_normal.h"
+#include "renderer/sky_guide.h"
 
 namespace codedvo::renderer {
 
@@ -37,15 +38,6 @@ constexpr float kInvPi = 0.318309886f;
 
 Vec3f ToVec(const Eigen::Vector3d& v) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
-}
-
-// Orthonormal basis around unit n (Duff et al., JCGT 6(1) 2017).
-void Basis(Vec3f n, Vec3f* t, Vec3f* b) {
-  const float sign = std::copysign(1.0f, n.z);
-  const float a = -1.0f / (sign + n.z);
-  const float bb = n.x * n.y * a;
-  *t = {1.0f + sign * n.x * n.x * a, sign * bb, -sign * n.x};
-  *b = {bb, sign + n.y * n.y * a, -n.y};
 }
 
 // Sets flush-to-zero and denormals-are-zero for the current thread and restores the previous
@@ -93,12 +85,13 @@ struct TileSamples {
 class Integrator {
  public:
   Integrator(const scenes::Scene& scene, const LightTable& lights,
-             const GgxAlbedoTable* albedo_table, const RayCaster& caster,
+             const GgxAlbedoTable* albedo_table, const SkyGuide* sky_guide, const RayCaster& caster,
              const RenderOptions& options, const PinholeCamera& camera,
              const Eigen::Isometry3d& pose, int frame)
       : scene_(scene),
         lights_(lights),
         albedo_table_(albedo_table),
+        sky_guide_(sky_guide),
         caster_(caster),
         opt_(options),
         camera_(camera),
@@ -223,6 +216,7 @@ class Integrator {
       // estimate, and the roulette dimension is drawn only where roulette is played.
       float u_bsdf, v_bsdf, u_lobe;
       sampler.Get2D(index, pair + 1, &u_bsdf, &v_bsdf);
+      const int sky = sample_env && sky_guide_ ? sky_guide_->Find(x, ng) : SkyGuide::kCosine;
       if (lights_.any) {
         float u_light, v_light, u_select;
         sampler.Get2D(index, pair, &u_light, &v_light);
@@ -231,10 +225,11 @@ class Integrator {
       } else {
         u_lobe = sampler.GetV(index, pair + 2);
       }
-      if (sample_env) {
+      const bool nee_env = sample_env && sky != SkyGuide::kNoSky;
+      if (nee_env) {
         float u_env, v_env;
         sampler.Get2D(index, pair + 4, &u_env, &v_env);
-        radiance += beta * SampleEnvironment(bsdf, x, ng, to_local, env, u_env, v_env, rays);
+        radiance += beta * SampleEnvironment(bsdf, x, ng, sky, to_local, env, u_env, v_env, rays);
       }
 
       Vec3f wi_local, f;
@@ -244,7 +239,9 @@ class Integrator {
       if (Dot(wi, ng) <= 0.0f) break;
       beta *= f * (wi_local.z / pdf);
       prev_pdf = pdf;
-      prev_env_pdf = sample_env ? Dot(wi, ng) * kInvPi : 0.0f;  // SampleEnvironment's density.
+      prev_env_pdf = !nee_env     ? 0.0f  // SampleEnvironment's density.
+                     : sky_guide_ ? sky_guide_->Pdf(sky, ng, wi)
+                                  : Dot(wi, ng) * kInvPi;
       if (bounce + 1 >= opt_.roulette_bounce) {
         // Survival probability sqrt(max beta), as Cycles does: paths of low throughput live
         // longer than with q = max beta, which costs a few more rays but lowers the variance of
@@ -355,35 +352,37 @@ class Integrator {
     return f * li * (wi_local.z * w);
   }
 
-  // One next-event estimate of the environment: a direction drawn cosine-weighted about the
-  // geometric normal ng (pdf cos / pi, nonzero wherever the BSDF reflects), traced to the sky
-  // and MIS-weighted against BSDF sampling, whose misses are weighted the other way (Veach 1997,
+  // One next-event estimate of the environment: a direction drawn from the sky guide's mixture
+  // for histogram sky (renderer/sky_guide.h), or cosine-weighted about the geometric normal ng
+  // without a guide (both nonzero wherever the BSDF reflects), traced to the sky and
+  // MIS-weighted against BSDF sampling, whose misses are weighted the other way (Veach 1997,
   // eq. 9.13). A room lit through its windows gets direct sky light at every vertex, not only
   // where a BSDF sample happens to escape.
   template <typename ToLocal>
-  Vec3f SampleEnvironment(const Bsdf& bsdf, Vec3f x, Vec3f ng, const ToLocal& to_local, Vec3f env,
-                          float u, float v, uint64_t* rays) const {
-    const float z = std::sqrt(MaxF(0.0f, 1.0f - u));
-    if (!(z > 0.0f)) return {};
-    const float r = std::sqrt(u);
-    float sin_phi, cos_phi;
-    SinCos2Pi(v, &sin_phi, &cos_phi);
-    Vec3f t, b;
-    Basis(ng, &t, &b);
-    const Vec3f wi = t * (r * cos_phi) + b * (r * sin_phi) + ng * z;
+  Vec3f SampleEnvironment(const Bsdf& bsdf, Vec3f x, Vec3f ng, int sky, const ToLocal& to_local,
+                          Vec3f env, float u, float v, uint64_t* rays) const {
+    Vec3f wi;
+    float env_pdf;
+    if (sky_guide_) {
+      env_pdf = sky_guide_->Sample(sky, ng, u, v, &wi);
+    } else {
+      wi = CosineAbout(ng, u, v);
+      env_pdf = Dot(wi, ng) * kInvPi;
+    }
+    if (!(env_pdf > 0.0f) || Dot(wi, ng) <= 0.0f) return {};
     float bsdf_pdf;
     const Vec3f wi_local = to_local(wi);
     const Vec3f f = bsdf.Eval(wi_local, &bsdf_pdf);
     if (scenes::MaxComponent(f) <= 0.0f) return {};
     ++*rays;
     if (caster_.Occluded(x, wi, 0.0f, kInf)) return {};
-    const float env_pdf = z * kInvPi;
     return f * env * (wi_local.z * PowerHeuristic(env_pdf, bsdf_pdf) / env_pdf);
   }
 
   const scenes::Scene& scene_;
   const LightTable& lights_;
   const GgxAlbedoTable* albedo_table_;
+  const SkyGuide* sky_guide_;
   const RayCaster& caster_;
   const RenderOptions& opt_;
   const PinholeCamera& camera_;
@@ -523,9 +522,10 @@ void AssembleLayers(const TileGrid& grid, std::vector<TileSamples>* tiles, DeepL
 }  // namespace
 
 RenderedFrame RenderFrame(const scenes::Scene& scene, const LightTable& lights,
-                          const GgxAlbedoTable* albedo_table, const RayCaster& caster,
-                          const RenderOptions& options, const PinholeCamera& camera,
-                          const Eigen::Isometry3d& world_from_cam, int frame_index) {
+                          const GgxAlbedoTable* albedo_table, const SkyGuide* sky_guide,
+                          const RayCaster& caster, const RenderOptions& options,
+                          const PinholeCamera& camera, const Eigen::Isometry3d& world_from_cam,
+                          int frame_index) {
   const int w = camera.RenderWidth(), h = camera.RenderHeight();
   const int layers = static_cast<int>(options.layer_depths_m.size());
   RenderedFrame out;
@@ -541,8 +541,8 @@ RenderedFrame RenderFrame(const scenes::Scene& scene, const LightTable& lights,
     out.layers.guard_px = camera.guard_px;
     out.layers.sample_offsets.assign(out.linear.PixelCount() + 1, 0);
   }
-  const Integrator integrator(scene, lights, albedo_table, caster, options, camera, world_from_cam,
-                              frame_index);
+  const Integrator integrator(scene, lights, albedo_table, sky_guide, caster, options, camera,
+                              world_from_cam, frame_index);
   const int tile = options.tile_px;
   const TileGrid grid{w, h, tile, (w + tile - 1) / tile, (h + tile - 1) / tile};
   const int threads = ResolveThreadCount(options.threads);

@@ -2,16 +2,19 @@
 // lights.cc.
 #include "renderer/path_tracer.h"
 
+#include <chrono>
 #include <cmath>
 
 #include "core/depth_layers.h"
 #include "core/error.h"
 #include "core/limits.h"
 #include "core/parallel.h"
+#include "core/progress.h"
 #include "renderer/ggx_albedo.h"
 #include "renderer/integrator.h"
 #include "renderer/lights.h"
 #include "renderer/ray_caster.h"
+#include "renderer/sky_guide.h"
 
 namespace codedvo::renderer {
 
@@ -24,6 +27,7 @@ void RenderOptions::Check() const {
     Ensure(std::isfinite(e) && e >= 0.0f, "render: environment radiance must be >= 0");
   if (!layer_depths_m.empty()) CheckDepthSamples(layer_depths_m, "render: layer_depths_m");
   denoiser.Check();
+  sky_guide.Check();
 }
 
 uint64_t EstimateFrameBytes(const PinholeCamera& camera, const RenderOptions& options) {
@@ -57,6 +61,10 @@ OptionTable<RenderOptions> RenderOptions::Table() {
   t.Add("tile_px", &O::tile_px, "Square tile side, pixels: the unit of parallel work");
   t.Add("environment", &O::environment, "Radiance of rays that escape, R G B");
   t.Add("diffuse_only", &O::diffuse_only, "Render every material as Lambert (validation)");
+  t.Add("cosine_sky_rays", &O::cosine_sky_rays,
+        "Draw the sky's next-event rays cosine-weighted, without the sky guide (validation)");
+  t.Include(
+      SkyGuideOptions::Table(), [](O& o) -> SkyGuideOptions& { return o.sky_guide; }, "sky_guide.");
   t.AddEnum(
       "material_model", [](O& o) -> MaterialModel& { return o.material_model; },
       kMaterialModelNames,
@@ -84,6 +92,13 @@ PathTracer::PathTracer(const scenes::Scene& scene, const RenderOptions& options)
   lights_ = std::make_unique<LightTable>(BuildLightTable(scene_));
   if (options_.material_model == MaterialModel::kGltf && !options_.diffuse_only)
     albedo_table_ = std::make_unique<GgxAlbedoTable>();
+  if (scenes::MaxComponent(
+          {options_.environment[0], options_.environment[1], options_.environment[2]}) > 0.0f &&
+      !options_.cosine_sky_rays) {
+    const auto start = std::chrono::steady_clock::now();
+    sky_guide_ = std::make_unique<SkyGuide>(scene_, *caster_, options_.sky_guide, options_.threads);
+    sky_guide_seconds_ = SecondsSince(start);
+  }
 }
 
 PathTracer::~PathTracer() = default;
@@ -91,8 +106,8 @@ PathTracer::~PathTracer() = default;
 RenderedFrame PathTracer::Render(const PinholeCamera& camera,
                                  const Eigen::Isometry3d& world_from_cam, int frame_index) const {
   camera.Check();
-  RenderedFrame frame = RenderFrame(scene_, *lights_, albedo_table_.get(), *caster_, options_,
-                                    camera, world_from_cam, frame_index);
+  RenderedFrame frame = RenderFrame(scene_, *lights_, albedo_table_.get(), sky_guide_.get(),
+                                    *caster_, options_, camera, world_from_cam, frame_index);
   if (options_.denoise) {
     Image denoised = Denoise(frame.linear, frame.depth_m, frame.guides, options_.denoiser,
                              ResolveThreadCount(options_.threads));

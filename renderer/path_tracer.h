@@ -32,6 +32,7 @@
 #include "renderer/bsdf.h"
 #include "renderer/camera.h"
 #include "renderer/denoiser.h"
+#include "renderer/sky_guide.h"
 #include "scenes/scene.h"
 
 namespace codedvo::renderer {
@@ -44,7 +45,9 @@ struct RenderOptions {
   int threads = 0;          // Worker threads; <= 0 means all cores.
   int tile_px = 16;         // Square tile side: the unit of parallel work.
   std::array<float, 3> environment = {0.0f, 0.0f, 0.0f};  // Radiance of rays that escape.
-  bool diffuse_only = false;  // Treat every material as Lambert with albedo = base colour.
+  bool diffuse_only = false;     // Treat every material as Lambert with albedo = base colour.
+  bool cosine_sky_rays = false;  // Sky NEE rays cosine-weighted, not by the sky guide.
+  SkyGuideOptions sky_guide;     // Where the sky's NEE rays go (renderer/sky_guide.h).
   MaterialModel material_model = MaterialModel::kGltf;  // BSDF model (renderer/bsdf.h).
   std::vector<double> layer_depths_m;  // PSF-bank depth samples (increasing); empty: no layers.
   bool denoise = false;                // Denoise radiance and layers (renderer/denoiser.h).
@@ -98,6 +101,9 @@ class PathTracer {
                        int frame_index) const;
 
   const RayCaster& caster() const { return *caster_; }
+  // The sky guide (null without an environment or with cosine_sky_rays) and its build time.
+  const SkyGuide* sky_guide() const { return sky_guide_.get(); }
+  double sky_guide_seconds() const { return sky_guide_seconds_; }
   const RenderOptions& options() const { return options_; }
 
  private:
@@ -106,6 +112,8 @@ class PathTracer {
   std::unique_ptr<RayCaster> caster_;
   std::unique_ptr<LightTable> lights_;
   std::unique_ptr<GgxAlbedoTable> albedo_table_;  // The gltf model's energy compensation.
+  std::unique_ptr<SkyGuide> sky_guide_;
+  double sky_guide_seconds_ = 0.0;
 };
 
 }  // namespace codedvo::renderer

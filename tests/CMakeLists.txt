@@ -37,7 +37,7 @@ codedvo_test(test_scenes SOURCES scenes/scenes_test.cc
 codedvo_test(test_renderer SOURCES renderer/renderer_test.cc renderer/sequence_test.cc renderer/bsdf_test.cc
   renderer/depth_statistics_test.cc renderer/handheld_content_test.cc
   renderer/alpha_test.cc renderer/normal_map_test.cc renderer/options_test.cc renderer/denoiser_test.cc
-  renderer/shading_normal_test.cc renderer/environment_light_test.cc
+  renderer/shading_normal_test.cc renderer/environment_light_test.cc renderer/sky_guide_test.cc
   DEPS codedvo_renderer)
 add_dependencies(test_renderer codedvo)
 # Odometry: both backends on a ray-cast room with known motion, ORB features, the pose

@@ -44,6 +44,25 @@ inline void AddInwardCube(scenes::Scene* s, float h, int m) {
   AddQuad(s, {h, -h, -h}, {0, 0, w}, {0, w, 0}, m);   // x = +h, normal -X.
 }
 
+// A Lambert floor y = 0 of albedo rho (faces +y), 4 m square, in a black box 1 m high whose
+// roof has a 1 m square skylight centred above the origin: the sky's only way in.
+inline scenes::Scene SkylightRoom(float rho) {
+  scenes::Scene s;
+  s.name = "skylight";
+  s.materials.push_back(Diffuse(rho));
+  s.materials.push_back(Diffuse(0.0f));
+  AddQuad(&s, {2, 0, -2}, {-4, 0, 0}, {0, 0, 4}, 0);
+  AddQuad(&s, {-2, 1, 0.5f}, {4, 0, 0}, {0, 0, 1.5f}, 1);
+  AddQuad(&s, {-2, 1, -2}, {4, 0, 0}, {0, 0, 1.5f}, 1);
+  AddQuad(&s, {0.5f, 1, -0.5f}, {1.5f, 0, 0}, {0, 0, 1}, 1);
+  AddQuad(&s, {-2, 1, -0.5f}, {1.5f, 0, 0}, {0, 0, 1}, 1);
+  AddQuad(&s, {-2, 0, -2}, {4, 0, 0}, {0, 1, 0}, 1);  // The four walls.
+  AddQuad(&s, {-2, 0, 2}, {4, 0, 0}, {0, 1, 0}, 1);
+  AddQuad(&s, {-2, 0, -2}, {0, 0, 4}, {0, 1, 0}, 1);
+  AddQuad(&s, {2, 0, -2}, {0, 0, 4}, {0, 1, 0}, 1);
+  return s;
+}
+
 // A w x h pinhole camera with focal length f (pixels) and the principal point at the centre.
 inline PinholeCamera SmallCamera(int w, int h, double f) {
   PinholeCamera c;
