@@ -35,15 +35,20 @@ float UnitHash(uint64_t key) {
   return ToUnitFloat(static_cast<uint32_t>(Mix64(key) >> 32));
 }
 
-// The interval [cdf[i], cdf[i + 1]) of cdf[0 .. n] (increasing from 0 to 1) that holds u, as a
-// branch-free count: a binary search's branches on random u mispredict, and they took most of
-// the sampling time.
+// The interval [cdf[i], cdf[i + 1]) of cdf[0 .. n] (increasing from 0 to 65535) that holds
+// u in [0, 65535): the last of positive width that starts at or below u. A branch-free count: a
+// binary search's branches on random u mispredict, and they took most of the sampling time.
 template <int n>
-int Interval(const float* cdf, float u) {
+int Interval(const uint16_t* cdf, float u) {
   int i = 0;
   for (int k = 1; k < n; ++k)
     i += cdf[k] <= u;
   return i;
+}
+
+// part / whole in units of 1/65535, rounded (whole > 0, part <= whole).
+uint16_t Quantize(uint64_t part, uint64_t whole) {
+  return static_cast<uint16_t>((part * 65535 + whole / 2) / whole);
 }
 
 // Triangles by area, for points uniform over the surface.
@@ -187,27 +192,21 @@ void SkyGuide::Build(const std::vector<uint32_t>& escapes, const std::vector<uin
     }
     index_[s] = histograms();
     const uint32_t* w = &escapes[s * kBins];
-    const double total = escaped[s];
-    row_cdf_.push_back(0.0f);
+    Histogram h{};
     uint64_t row_running = 0;
     for (int r = 0; r < kRows; ++r) {
       uint64_t row_total = 0;
       for (int c = 0; c < kColumns; ++c)
         row_total += w[r * kColumns + c];
-      column_cdf_.push_back(0.0f);
       uint64_t running = 0;
       for (int c = 0; c < kColumns; ++c) {
-        probability_.push_back(static_cast<float>(w[r * kColumns + c] / total));
         running += w[r * kColumns + c];
-        column_cdf_.push_back(row_total ? static_cast<float>(static_cast<double>(running) /
-                                                             static_cast<double>(row_total))
-                                        : static_cast<float>(c + 1) / kColumns);
+        h.column[r][c + 1] = row_total ? Quantize(running, row_total) : Quantize(c + 1, kColumns);
       }
-      column_cdf_.back() = 1.0f;
       row_running += row_total;
-      row_cdf_.push_back(static_cast<float>(row_running / total));
+      h.row[r + 1] = Quantize(row_running, escaped[s]);
     }
-    row_cdf_.back() = 1.0f;
+    histograms_.push_back(h);
   }
 }
 
@@ -246,8 +245,11 @@ int SkyGuide::Bin(Vec3f w) {
   return row * kColumns + column;
 }
 
-float SkyGuide::Density(int id, int bin) const {
-  return probability_[static_cast<size_t>(id) * kBins + bin] * (kBins * 0.25f * kInvPi);
+float SkyGuide::Density(const Histogram& h, int row, int column) const {
+  constexpr float kScale = kBins * 0.25f * kInvPi / (65535.0f * 65535.0f);
+  return static_cast<float>((h.row[row + 1] - h.row[row]) *
+                            (h.column[row][column + 1] - h.column[row][column])) *
+         kScale;
 }
 
 int SkyGuide::Find(Vec3f x, Vec3f ng) const {
@@ -260,26 +262,27 @@ float SkyGuide::Sample(int sky, Vec3f ng, float u, float v, Vec3f* wi) const {
     *wi = CosineAbout(ng, u / c, v);
     return Pdf(sky, ng, *wi);
   }
-  u = (u - c) / (1.0f - c);
-  const float* rcdf = &row_cdf_[static_cast<size_t>(sky) * (kRows + 1)];
-  const int r = Interval<kRows>(rcdf, u);
-  const float fu = MinF((u - rcdf[r]) / MaxF(rcdf[r + 1] - rcdf[r], 1e-30f), 0.99999994f);
-  const float* ccdf = &column_cdf_[(static_cast<size_t>(sky) * kRows + r) * (kColumns + 1)];
-  const int col = Interval<kColumns>(ccdf, v);
-  const float fv = MinF((v - ccdf[col]) / MaxF(ccdf[col + 1] - ccdf[col], 1e-30f), 0.99999994f);
+  const Histogram& h = histograms_[sky];
+  const float uu = (u - c) / (1.0f - c) * 65535.0f, vv = v * 65535.0f;
+  const int r = Interval<kRows>(h.row, uu);
+  const float fu = MinF((uu - h.row[r]) / (h.row[r + 1] - h.row[r]), 0.99999994f);
+  const int col = Interval<kColumns>(h.column[r], vv);
+  const float fv =
+      MinF((vv - h.column[r][col]) / (h.column[r][col + 1] - h.column[r][col]), 0.99999994f);
   const float z = -1.0f + 2.0f * (r + fu) / kRows;
   float sin_phi, cos_phi;
   SinCos2Pi((col + fv) / kColumns, &sin_phi, &cos_phi);
   const float rho = std::sqrt(MaxF(0.0f, 1.0f - z * z));
   *wi = {rho * cos_phi, z, rho * sin_phi};
-  return c * MaxF(Dot(*wi, ng), 0.0f) * kInvPi + (1.0f - c) * Density(sky, r * kColumns + col);
+  return c * MaxF(Dot(*wi, ng), 0.0f) * kInvPi + (1.0f - c) * Density(h, r, col);
 }
 
 float SkyGuide::Pdf(int sky, Vec3f ng, Vec3f wi) const {
   const float cosine = MaxF(Dot(wi, ng), 0.0f) * kInvPi;
   if (sky < 0) return cosine;
   const float c = static_cast<float>(options_.cosine_share);
-  return c * cosine + (1.0f - c) * Density(sky, Bin(wi));
+  const int bin = Bin(wi);
+  return c * cosine + (1.0f - c) * Density(histograms_[sky], bin / kColumns, bin % kColumns);
 }
 
 }  // namespace codedvo::renderer

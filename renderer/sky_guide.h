@@ -73,7 +73,7 @@ class SkyGuide {
   float Pdf(int sky, scenes::Vec3f ng, scenes::Vec3f wi) const;
 
   // Histograms kept, (cell, class) slots without sky, and training rays traced (run records).
-  int histograms() const { return static_cast<int>(probability_.size() / kBins); }
+  int histograms() const { return static_cast<int>(histograms_.size()); }
   int no_sky_slots() const;
   uint64_t training_rays() const { return training_rays_; }
 
@@ -83,19 +83,25 @@ class SkyGuide {
   static int Bin(scenes::Vec3f w);
 
  private:
+  // One histogram as CDFs in units of 1/65535: the row CDF and each row's column CDF, from 0 to
+  // 65535. P(bin) is the product of the two steps, so Sample and Pdf agree exactly. A 320-byte
+  // block each (the Godot room's 610 fit in L2).
+  struct alignas(64) Histogram {
+    uint16_t row[kRows + 1];
+    uint16_t column[kRows][kColumns + 1];
+  };
+
   int Slot(scenes::Vec3f x, scenes::Vec3f n) const;  // Grid cell and normal class.
   void Build(const std::vector<uint32_t>& escapes, const std::vector<uint32_t>& escaped,
              const std::vector<uint32_t>& traced);
-  float Density(int id, int bin) const;
+  float Density(const Histogram& h, int row, int column) const;
 
   SkyGuideOptions options_;
   scenes::Vec3f lower_;
   float inv_cell_ = 0.0f;
   int nx_ = 1, ny_ = 1, nz_ = 1;
-  std::vector<int32_t> index_;      // Per (cell, class) slot: histogram id, kCosine or kNoSky.
-  std::vector<float> probability_;  // Per histogram and bin: P(bin).
-  std::vector<float> row_cdf_;      // Per histogram, kRows + 1 entries from 0 to 1.
-  std::vector<float> column_cdf_;   // Per histogram and row, kColumns + 1 entries from 0 to 1.
+  std::vector<int32_t> index_;  // Per (cell, class) slot: histogram id, kCosine or kNoSky.
+  std::vector<Histogram> histograms_;
   uint64_t training_rays_ = 0;
 };
 
