@@ -48,4 +48,7 @@ void AddTrainCommand(CLI::App& app, const CommandContext& context);
 // codedvo predict: depth maps from a trained depth net (evaluator/depthnet, libtorch module).
 void AddPredictCommand(CLI::App& app, const CommandContext& context);
 
+// codedvo bench: the paper's benchmark pipeline (apps/pipeline/pipeline.h).
+void AddBenchCommand(CLI::App& app, const CommandContext& context);
+
 }  // namespace codedvo::apps

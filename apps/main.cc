@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   codedvo::apps::AddOdometryCommand(app, context);
   codedvo::apps::AddTrainCommand(app, context);
   codedvo::apps::AddPredictCommand(app, context);
+  codedvo::apps::AddBenchCommand(app, context);
   codedvo::apps::AddTypeChecks(&app);
   // Exit status: 0 success (and --help, --version), 2 a bad command line, 1 bad data or a
   // failed stage. Every error is one line on stderr.

@@ -8,6 +8,8 @@
 
 #include <cstdint>
 
+#include "core/hash.h"
+
 namespace codedvo::renderer {
 
 inline uint32_t ReverseBits(uint32_t x) {
@@ -57,15 +59,6 @@ inline uint32_t ReversedSobol1(uint32_t y) {
   static const ReversedSobolTables tables;  // Immutable constants, built once.
   return tables.table[0][y & 0xFF] ^ tables.table[1][(y >> 8) & 0xFF] ^
          tables.table[2][(y >> 16) & 0xFF] ^ tables.table[3][y >> 24];
-}
-
-inline uint64_t Mix64(uint64_t x) {
-  x ^= x >> 33;
-  x *= 0xff51afd7ed558ccdull;
-  x ^= x >> 33;
-  x *= 0xc4ceb9fe1a85ec53ull;
-  x ^= x >> 33;
-  return x;
 }
 
 inline float ToUnitFloat(uint32_t x) {

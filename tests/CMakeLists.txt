@@ -28,6 +28,10 @@ codedvo_test(test_evaluator SOURCES evaluator/trajectory_io_test.cc evaluator/al
   evaluator/result_table_test.cc evaluator/options_test.cc DEPS codedvo_evaluator)
 # `codedvo eval`, `table` and `plot` end to end (runs the CLI).
 codedvo_test(test_evaluator_cli SOURCES evaluator/cli_test.cc DEPS codedvo_evaluator)
+# The benchmark pipeline (apps/pipeline/): hashes, stage cache, config, a tiny run; the CLI.
+codedvo_test(test_pipeline SOURCES pipeline/pipeline_test.cc DEPS codedvo_pipeline)
+codedvo_test(test_bench_cli SOURCES pipeline/bench_cli_test.cc DEPS codedvo_core)
+add_dependencies(test_bench_cli codedvo)
 add_dependencies(test_evaluator_cli codedvo)
 # Scenes: glTF loader (fixture, shared exports, bad input, meshopt), builtin scenes, export.
 codedvo_test(test_scenes SOURCES scenes/scenes_test.cc

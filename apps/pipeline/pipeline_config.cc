@@ -1,0 +1,64 @@
+// The pipeline's configuration; see pipeline_config.h.
+#include "apps/pipeline/pipeline_config.h"
+
+#include "core/error.h"
+
+namespace codedvo::apps {
+
+PipelineConfig PipelineConfig::ForProfile(const std::string& profile) {
+  PipelineConfig c;
+  if (profile == "quick") return c;
+  Ensure(profile == "paper", "bench: profile '" + profile + "' is not one of quick, paper");
+  // Sec. IV of the paper: 640 x 480, 1000 training frames per set, U-Net width 64, batch 3,
+  // learning rate 1e-4, 80 epochs; ATE is the median of 5 trials.
+  c.width = 640;
+  c.height = 480;
+  c.train_frames = 1000;
+  c.test_frames = 300;
+  c.net_width = 64;
+  c.epochs = 80;
+  c.batch = 3;
+  c.learning_rate = 1e-4;
+  c.trials = 5;
+  return c;
+}
+
+void PipelineConfig::Check() const {
+  Ensure(!train_scenes.empty(), "bench: scenes.train must name at least one scene");
+  Ensure(!test_scenes.empty(), "bench: scenes.test must name at least one scene");
+  Ensure(width >= 16 && width <= 8192 && height >= 16 && height <= 8192,
+         "bench: render.width and render.height must be in [16, 8192]");
+  Ensure(train_frames >= 1 && test_frames >= 1,
+         "bench: render.train_frames and render.test_frames must be >= 1");
+  Ensure(spp >= 1 && spp <= 65536, "bench: render.spp must be in [1, 65536]");
+  Ensure(seed >= 0, "bench: seed must be >= 0");
+  Ensure(model == "layered" || model == "linear", "bench: code.model must be layered or linear");
+  Ensure(net_width >= 1 && net_width <= 256, "bench: train.width must be in [1, 256]");
+  Ensure(epochs >= 1 && batch >= 1, "bench: train.epochs and train.batch must be >= 1");
+  Ensure(learning_rate > 0.0, "bench: train.learning_rate must be positive");
+  Ensure(trials >= 1, "bench: track.trials must be >= 1");
+}
+
+OptionTable<PipelineConfig> PipelineConfig::Table() {
+  using C = PipelineConfig;
+  OptionTable<C> t;
+  t.Add("scenes.train", &C::train_scenes, "Training scenes (builtin:NAME or glTF)");
+  t.Add("scenes.test", &C::test_scenes, "Test scenes (builtin:NAME or glTF)");
+  t.Add("render.width", &C::width, "Image width, pixels");
+  t.Add("render.height", &C::height, "Image height, pixels");
+  t.Add("render.train_frames", &C::train_frames, "Frames of each training sequence");
+  t.Add("render.test_frames", &C::test_frames, "Frames of each test sequence");
+  t.Add("render.spp", &C::spp, "Samples per pixel");
+  t.Add("render.denoise", &C::denoise, "Denoise the renderings");
+  t.Add("seed", &C::seed, "Seed of scenes, trajectories, samples and nets");
+  t.Add("code.bank", &C::bank, "PSF bank file (empty: the published CodedVO bank)");
+  t.Add("code.model", &C::model, "Coding model: layered or linear");
+  t.Add("train.width", &C::net_width, "U-Net width");
+  t.Add("train.epochs", &C::epochs, "Training epochs");
+  t.Add("train.batch", &C::batch, "Batch size");
+  t.Add("train.learning_rate", &C::learning_rate, "Adam's learning rate");
+  t.Add("track.trials", &C::trials, "Odometry trials per sequence and method (median reported)");
+  return t;
+}
+
+}  // namespace codedvo::apps

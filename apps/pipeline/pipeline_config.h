@@ -1,0 +1,49 @@
+// The configuration of `codedvo bench` (issue 13): which scenes, and how each stage renders,
+// codes, trains and tracks. A profile gives the defaults (quick: CPU, minutes; paper: the
+// CodedVO paper's settings, Shah et al., RA-L 2024, Sec. IV); a JSON file (bench/paper.json)
+// overrides them key by key, and an unknown key is an error that names it.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/option_table.h"
+
+namespace codedvo::apps {
+
+struct PipelineConfig {
+  // Scenes: builtin:NAME or glTF files. Training sequences, then test sequences.
+  std::vector<std::string> train_scenes = {"builtin:livingroom"};
+  std::vector<std::string> test_scenes = {"builtin:diningroom", "builtin:corridor"};
+  // Render (renderer/README.md): ICL-NUIM's camera scaled to width x height, builtin:handheld
+  // trajectories, Blender's material model (UMD-CodedVO was rendered in Blender).
+  int width = 160;        // Image width, pixels.
+  int height = 120;       // Image height, pixels.
+  int train_frames = 48;  // Frames of each training sequence.
+  int test_frames = 24;   // Frames of each test sequence.
+  int spp = 8;            // Samples per pixel (denoised: the renderer bench's advice).
+  bool denoise = true;    // Denoise the renderings (renderer/denoiser.h).
+  int seed = 1;           // Seed of the scenes, trajectories, samples and nets.
+  // Code (optics/coded_image.h): the bank and model every sequence is coded with.
+  std::string bank;               // PSF bank (.npy or .exr); empty: the published CodedVO bank.
+  std::string model = "layered";  // Coding model: layered (the paper's) or linear.
+  // Train (evaluator/depthnet): the three nets of the paper's tables.
+  int net_width = 16;           // U-Net width (the paper's: 64).
+  int epochs = 4;               // Training epochs.
+  int batch = 4;                // Batch size.
+  double learning_rate = 1e-4;  // Adam's step size.
+  // Track (odometry/): trials per sequence and method; the median is reported.
+  int trials = 3;
+
+  // The profile's defaults: "quick" or "paper". Throws naming the profile otherwise.
+  static PipelineConfig ForProfile(const std::string& profile);
+  // Throws codedvo::Error naming the first field that is wrong.
+  void Check() const;
+  // Every field: JSON keys ("scenes.train", "render.width", ...), help and defaults.
+  static OptionTable<PipelineConfig> Table();
+};
+
+// The profiles' names.
+inline const std::vector<std::string> kPipelineProfiles = {"quick", "paper"};
+
+}  // namespace codedvo::apps
