@@ -47,7 +47,7 @@ void ContentHash::AddFile(const fs::path& path) {
   Add(bytes);
 }
 
-void ContentHash::AddTree(const fs::path& dir, const std::vector<std::string>& skip) {
+void ContentHash::AddTree(const fs::path& dir, const std::vector<std::string>& skip_prefixes) {
   if (!fs::is_directory(dir)) ThrowFileError(dir, "is not a folder");
   std::vector<std::string> files;
   for (auto it = fs::recursive_directory_iterator(dir); it != fs::recursive_directory_iterator();
@@ -55,7 +55,10 @@ void ContentHash::AddTree(const fs::path& dir, const std::vector<std::string>& s
     const fs::path relative = fs::relative(it->path(), dir);
     const std::string name = it->path().filename().string();
     const bool skipped =
-        Hidden(name) || (it.depth() == 0 && std::count(skip.begin(), skip.end(), name) > 0);
+        Hidden(name) || (it.depth() == 0 && std::any_of(skip_prefixes.begin(), skip_prefixes.end(),
+                                                        [&](const std::string& prefix) {
+                                                          return name.rfind(prefix, 0) == 0;
+                                                        }));
     if (skipped) {
       if (it->is_directory()) it.disable_recursion_pending();
       continue;

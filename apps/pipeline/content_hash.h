@@ -22,9 +22,10 @@ class ContentHash {
   // Adds every regular file under dir: its path relative to dir, then its bytes, in sorted path
   // order, so the hash does not depend on the order the file system lists them in. Files and
   // folders whose name starts with '.' or contains ".tmp" (temporaries of unfinished writes)
-  // are left out, and so is any top-level entry named in skip. Throws naming dir if it is not a
-  // folder.
-  void AddTree(const std::filesystem::path& dir, const std::vector<std::string>& skip = {});
+  // are left out, and so is any top-level entry whose name starts with one of skip_prefixes.
+  // Throws naming dir if it is not a folder.
+  void AddTree(const std::filesystem::path& dir,
+               const std::vector<std::string>& skip_prefixes = {});
   // 32 hex digits.
   std::string Hex() const;
 

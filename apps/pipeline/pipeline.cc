@@ -108,9 +108,12 @@ StageResult CodeStage(const PipelineRun& run, const SequencePlan& plan, const op
   key.Add(std::string("code ") + CodedvoVersion());
   key.AddFile(BankPath(run));
   key.Add(run.config.model);
-  key.AddTree(plan.folder, {folder});
+  // The rendering alone: not what later stages write into the folder (coded images of any
+  // bank or model, predicted depth, trajectories).
+  key.AddTree(plan.folder, {"Codedphasecam-", "pred_depth_", "trajectories"});
   const fs::path relative = fs::relative(plan.folder, run.out) / folder;
-  return cache.Run("code/" + plan.name, key.Hex(), {relative}, [&] {
+  // One stage per coded folder, so that a sequence coded with both models keeps both.
+  return cache.Run("code/" + plan.name + "/" + folder, key.Hex(), {relative}, [&] {
     optics::BatchCodeOptions batch;
     batch.dataset = plan.folder;
     batch.threads = run.threads;
@@ -119,8 +122,8 @@ StageResult CodeStage(const PipelineRun& run, const SequencePlan& plan, const op
     frame.simulation.model = optics::ParseCodingModel(run.config.model);
     const optics::BatchCodeResult r = optics::CodeDataset(bank, batch, frame);
     if (!r.failures.empty())
-      throw Error("bench: code/" + plan.name + ": " + r.failures.front().error + " (frame " +
-                  r.failures.front().frame + ")");
+      throw Error("bench: code/" + plan.name + "/" + folder + ": " + r.failures.front().error +
+                  " (frame " + r.failures.front().frame + ")");
     return r.StatsJson();
   });
 }

@@ -65,7 +65,7 @@ TEST(ContentHash, TreeIsOrderFreeAndSkipsTemporariesAndNamedEntries) {
     h.AddTree(dir, skip);
     return h.Hex();
   };
-  EXPECT_EQ(tree(a.path(), {}), tree(b.path(), {"Coded"}));
+  EXPECT_EQ(tree(a.path(), {}), tree(b.path(), {"Cod"}));
   EXPECT_NE(tree(a.path(), {}), tree(b.path(), {}));
   WriteFile(b.path() / "x/1.txt", "One");
   EXPECT_NE(tree(a.path(), {}), tree(b.path(), {"Coded"}));
@@ -160,7 +160,7 @@ TEST(Pipeline, RendersAndCodesThenSkipsEverythingUnchanged) {
   std::vector<StageResult> first = RunQuietly(run);
   ASSERT_EQ(first.size(), 4u);
   EXPECT_EQ(first[0].name, "render/train_livingroom");
-  EXPECT_EQ(first[3].name, "code/test_diningroom");
+  EXPECT_EQ(first[3].name, "code/test_diningroom/Codedphasecam-27Layered");
   for (const StageResult& s : first)
     EXPECT_FALSE(s.skipped) << s.name;
   const fs::path coded = dir.path() / "sequences/train_livingroom/Codedphasecam-27Layered";
@@ -179,6 +179,10 @@ TEST(Pipeline, RendersAndCodesThenSkipsEverythingUnchanged) {
   EXPECT_FALSE(linear[2].skipped || linear[3].skipped);
   EXPECT_TRUE(
       fs::exists(dir.path() / "sequences/test_diningroom/Codedphasecam-27Linear/000000.png"));
+  // Back to layered: its record still holds (the linear images are not its input).
+  run.config.model = "layered";
+  for (const StageResult& s : RunQuietly(run))
+    EXPECT_TRUE(s.skipped) << s.name;
 }
 
 TEST(Pipeline, TwoScenesOfOneNameAreAnError) {
