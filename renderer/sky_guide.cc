@@ -247,9 +247,10 @@ int SkyGuide::Bin(Vec3f w) {
 
 float SkyGuide::Density(const Histogram& h, int row, int column) const {
   constexpr float kScale = kBins * 0.25f * kInvPi / (65535.0f * 65535.0f);
-  return static_cast<float>((h.row[row + 1] - h.row[row]) *
-                            (h.column[row][column + 1] - h.column[row][column])) *
-         kScale;
+  // Unsigned: the product of two steps reaches 65535^2, past int's range.
+  const uint32_t steps = static_cast<uint32_t>(h.row[row + 1] - h.row[row]) *
+                         static_cast<uint32_t>(h.column[row][column + 1] - h.column[row][column]);
+  return static_cast<float>(steps) * kScale;
 }
 
 int SkyGuide::Find(Vec3f x, Vec3f ng) const {
