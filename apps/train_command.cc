@@ -20,6 +20,7 @@
 #include "core/json_fields.h"
 #include "core/progress.h"
 #include "core/run_record.h"
+#include "core/statistics.h"
 #include "evaluator/depth_metrics.h"
 #include "evaluator/depthnet/depthnet_module.h"
 #include "evaluator/depthnet/training_run.h"
@@ -78,13 +79,6 @@ void CheckResumeFlags(const TrainFlags& f) {
                        "--threads may be given");
 }
 
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
 void WriteTrainRecord(const TrainFlags& f, const depthnet::TrainingRunSummary& s,
                       const CommandContext& context) {
   const nlohmann::json config = ReadJsonFile((f.out / depthnet::kRunConfigFile).string());
@@ -108,7 +102,7 @@ void WriteTrainRecord(const TrainFlags& f, const depthnet::TrainingRunSummary& s
                   {"best_epoch", best ? best->epoch : 0},
                   {"best_val", best ? depthnet::ValidationScoresJson(best->val) : nlohmann::json()},
                   {"train_seconds", s.train_seconds},
-                  {"step_seconds_median", Median(s.step_seconds)},
+                  {"step_seconds_median", s.step_seconds.empty() ? 0.0 : Median(s.step_seconds)},
                   {"val_seconds", s.val_seconds},
                   {"samples_per_second", s.train_seconds > 0 ? samples / s.train_seconds : 0.0}};
   WriteRunRecord(f.out / "train.json", context.command_line, record);
@@ -158,7 +152,9 @@ void AddTrainCommand(CLI::App& app, const CommandContext& context) {
   c->add_option("--config", f->config,
                 "JSON file of training options (keys as config.json's options); flags override it")
       ->type_name("FILE");
-  c->add_option("--size", f->size, "Centre crop of every frame, e.g. 640x480 [default: none]")
+  c->add_option(
+       "--size", f->size,
+       "Crop of every frame, at the centre unless random_crop, e.g. 640x480 [default: none]")
       ->type_name("WxH");
   c->add_flag("--no-flip", f->no_flip, "No left-right flips (augmentation)");
   c->add_option("--threads", f->threads, "libtorch threads [default: one per core]")

@@ -34,7 +34,6 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 // Dimension pairs of the sampler: 0 = pixel jitter, then kPairsPerBounce per bounce (light,
 // BSDF, light choice + lobe, roulette, environment).
 constexpr uint32_t kPairsPerBounce = 5;
-constexpr float kInvPi = 0.318309886f;
 
 Vec3f ToVec(const Eigen::Vector3d& v) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
@@ -241,7 +240,7 @@ class Integrator {
       prev_pdf = pdf;
       prev_env_pdf = !nee_env     ? 0.0f  // SampleEnvironment's density.
                      : sky_guide_ ? sky_guide_->Pdf(sky, ng, wi)
-                                  : Dot(wi, ng) * kInvPi;
+                                  : SkyGuide::CosinePdf(ng, wi);
       if (bounce + 1 >= opt_.roulette_bounce) {
         // Survival probability sqrt(max beta), as Cycles does: paths of low throughput live
         // longer than with q = max beta, which costs a few more rays but lowers the variance of
@@ -362,13 +361,8 @@ class Integrator {
   Vec3f SampleEnvironment(const Bsdf& bsdf, Vec3f x, Vec3f ng, int sky, const ToLocal& to_local,
                           Vec3f env, float u, float v, uint64_t* rays) const {
     Vec3f wi;
-    float env_pdf;
-    if (sky_guide_) {
-      env_pdf = sky_guide_->Sample(sky, ng, u, v, &wi);
-    } else {
-      wi = CosineAbout(ng, u, v);
-      env_pdf = Dot(wi, ng) * kInvPi;
-    }
+    const float env_pdf =
+        sky_guide_ ? sky_guide_->Sample(sky, ng, u, v, &wi) : SkyGuide::SampleCosine(ng, u, v, &wi);
     if (!(env_pdf > 0.0f) || Dot(wi, ng) <= 0.0f) return {};
     float bsdf_pdf;
     const Vec3f wi_local = to_local(wi);

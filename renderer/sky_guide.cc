@@ -257,8 +257,18 @@ int SkyGuide::Find(Vec3f x, Vec3f ng) const {
   return index_[Slot(x, ng)];
 }
 
+float SkyGuide::SampleCosine(Vec3f ng, float u, float v, Vec3f* wi) {
+  *wi = CosineAbout(ng, u, v);
+  return CosinePdf(ng, *wi);
+}
+
+float SkyGuide::CosinePdf(Vec3f ng, Vec3f wi) {
+  return MaxF(Dot(wi, ng), 0.0f) * kInvPi;
+}
+
 float SkyGuide::Sample(int sky, Vec3f ng, float u, float v, Vec3f* wi) const {
-  const float c = sky < 0 ? 1.0f : static_cast<float>(options_.cosine_share);
+  if (sky < 0) return SampleCosine(ng, u, v, wi);
+  const float c = static_cast<float>(options_.cosine_share);
   if (u < c) {
     *wi = CosineAbout(ng, u / c, v);
     return Pdf(sky, ng, *wi);
@@ -275,11 +285,11 @@ float SkyGuide::Sample(int sky, Vec3f ng, float u, float v, Vec3f* wi) const {
   SinCos2Pi((col + fv) / kColumns, &sin_phi, &cos_phi);
   const float rho = std::sqrt(MaxF(0.0f, 1.0f - z * z));
   *wi = {rho * cos_phi, z, rho * sin_phi};
-  return c * MaxF(Dot(*wi, ng), 0.0f) * kInvPi + (1.0f - c) * Density(h, r, col);
+  return c * CosinePdf(ng, *wi) + (1.0f - c) * Density(h, r, col);
 }
 
 float SkyGuide::Pdf(int sky, Vec3f ng, Vec3f wi) const {
-  const float cosine = MaxF(Dot(wi, ng), 0.0f) * kInvPi;
+  const float cosine = CosinePdf(ng, wi);
   if (sky < 0) return cosine;
   const float c = static_cast<float>(options_.cosine_share);
   const int bin = Bin(wi);

@@ -71,6 +71,10 @@ class SkyGuide {
   float Sample(int sky, scenes::Vec3f ng, float u, float v, scenes::Vec3f* wi) const;
   // The mixture density p(wi) of Sample.
   float Pdf(int sky, scenes::Vec3f ng, scenes::Vec3f wi) const;
+  // kCosine's sampling, which a tracer without a guide uses too: wi cosine-weighted about ng
+  // from (u, v) in [0, 1)^2; returns its density, max(cos(wi, ng), 0) / pi (CosinePdf).
+  static float SampleCosine(scenes::Vec3f ng, float u, float v, scenes::Vec3f* wi);
+  static float CosinePdf(scenes::Vec3f ng, scenes::Vec3f wi);
 
   // Histograms kept, (cell, class) slots without sky, and training rays traced (run records).
   int histograms() const { return static_cast<int>(histograms_.size()); }

@@ -4,6 +4,7 @@ codedvo_test(test_core SOURCES core/npy_test.cc core/image_io_test.cc core/json_
   core/depth_layers_test.cc core/sequence_folder_test.cc core/option_table_test.cc
   core/deep_layers_test.cc core/enum_names_test.cc core/srgb_test.cc core/limits_test.cc
   core/exr_header_test.cc core/exr_scanline_test.cc core/exr_float_reader_test.cc core/png_codec_test.cc
+  core/statistics_test.cc
   core/progress_test.cc
   DEPS codedvo_core OpenEXR::OpenEXR PkgConfig::OIIO)
 # PSF banks (optics: masks, Fourier optics, bank files, goldens) and the `codedvo psf` CLI.

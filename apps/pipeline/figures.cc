@@ -2,8 +2,12 @@
 #include "apps/pipeline/figures.h"
 
 #include <algorithm>
+#include <numeric>
+
+#include <nlohmann/json.hpp>
 
 #include "apps/pipeline/net_stages.h"
+#include "core/atomic_file.h"
 #include "core/depth_io.h"
 #include "core/image_io.h"
 #include "core/sequence_folder.h"
@@ -19,18 +23,22 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The trial whose ATE is the median (the lower middle one for an even count), aligned.
+// The trial whose ATE is the median of the score record's (the lower middle one for an even
+// count), aligned as it was scored.
 TrajectoryPlotSeries MedianTrial(const Trajectory& gt, const SequencePlan& test,
-                                 const TrackMethod& method, int trials, Eigen::Matrix3Xd* gt_m) {
-  std::vector<std::pair<double, AteResult>> results;
-  for (int t = 1; t <= trials; ++t) {
-    std::string alignment;
-    AteResult r = ScoreTrial(gt, ReadTumTrajectory(TrialTrajectory(test, method, t)), &alignment);
-    results.emplace_back(r.stats.rmse, std::move(r));
-  }
-  std::stable_sort(results.begin(), results.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
-  const AteResult& r = results[(results.size() - 1) / 2].second;
+                                 const TrackMethod& method, const StageCache& cache,
+                                 Eigen::Matrix3Xd* gt_m) {
+  const fs::path record = cache.RecordPath(ScoreStageName(test, method));
+  const std::vector<double> ate =
+      nlohmann::json::parse(ReadTextFile(record)).at("stats").at("ate_rmse_m_trials");
+  std::vector<int> trials(ate.size());
+  std::iota(trials.begin(), trials.end(), 1);
+  std::stable_sort(trials.begin(), trials.end(),
+                   [&](int a, int b) { return ate[a - 1] < ate[b - 1]; });
+  std::string alignment;
+  const AteResult r = ScoreTrial(
+      gt, ReadTumTrajectory(TrialTrajectory(test, method, trials[(trials.size() - 1) / 2])),
+      &alignment);
   if (gt_m->cols() < r.ref_positions_m.cols()) *gt_m = r.ref_positions_m;
   TrajectoryPlotSeries s;
   s.label = method.label;
@@ -41,12 +49,12 @@ TrajectoryPlotSeries MedianTrial(const Trajectory& gt, const SequencePlan& test,
   return s;
 }
 
-void TrajectoryFigure(const PipelineRun& run, const SequencePlan& test, const fs::path& png) {
+void TrajectoryFigure(const SequencePlan& test, const StageCache& cache, const fs::path& png) {
   const Trajectory gt = ReadDatasetGroundTruth(OpenEvalDataset(test.folder, SequenceKind(test)));
   Eigen::Matrix3Xd gt_m;
   std::vector<TrajectoryPlotSeries> series;
   for (const TrackMethod& m : TrackMethods())
-    series.push_back(MedianTrial(gt, test, m, run.config.trials, &gt_m));
+    series.push_back(MedianTrial(gt, test, m, cache, &gt_m));
   TrajectoryPlotOptions options;
   options.title = test.name;
   WriteTrajectoryPlot(png, gt_m, series, options);
@@ -85,12 +93,13 @@ void DepthFigure(const SequencePlan& test, const std::string& coded_folder, cons
 }  // namespace
 
 std::vector<fs::path> WriteFigures(const PipelineRun& run, const std::vector<SequencePlan>& tests,
-                                   const std::string& coded_folder, const optics::PsfBank& bank) {
+                                   const std::string& coded_folder, const optics::PsfBank& bank,
+                                   const StageCache& cache) {
   const fs::path dir = run.out / "figures";
   std::vector<fs::path> written;
   for (const SequencePlan& test : tests) {
     const fs::path trajectory = dir / ("trajectory_" + test.name + ".png");
-    TrajectoryFigure(run, test, trajectory);
+    TrajectoryFigure(test, cache, trajectory);
     const fs::path depth = dir / ("depth_" + test.name + ".png");
     DepthFigure(test, coded_folder, depth);
     written.push_back(fs::relative(trajectory, run.out));

@@ -22,7 +22,8 @@ namespace codedvo::apps {
 // One of the paper's nets.
 struct NetPlan {
   std::string name;      // Folder and pred_depth_ name: aif_ldw, coded_l1, coded_ldw.
-  std::string label;     // Row label in the tables.
+  std::string label;     // Row label in the tables (Markdown, CSV).
+  std::string tex;       // The same in LaTeX.
   bool coded = true;     // Coded images in (else the all-in-focus rgb/).
   bool weighted = true;  // L_dw, w = 2^(-0.3 d) (else L1).
 };

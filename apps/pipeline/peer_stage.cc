@@ -13,6 +13,7 @@
 #include "core/image_io.h"
 #include "core/run_record.h"
 #include "core/sequence_folder.h"
+#include "core/statistics.h"
 #include "evaluator/trajectory_metrics.h"
 #include "odometry/unsharp_mask.h"
 
@@ -171,7 +172,7 @@ nlohmann::json PeerScores(const PipelineRun& run, const TrackMethod& method,
     }
   }
   nlohmann::json scores = {{"ate_rmse_m_trials", trials}, {"failed_trials", failed}};
-  if (!ate.empty()) scores["ate_rmse_m"] = MedianOf(ate);
+  if (!ate.empty()) scores["ate_rmse_m"] = Median(ate);
   return scores;
 }
 

@@ -207,7 +207,7 @@ std::string ScoreKeys(const StageKeys& keys, const std::vector<SequencePlan>& te
   std::vector<std::string> parts;
   for (const SequencePlan& t : test)
     for (const TrackMethod& m : TrackMethods())
-      parts.push_back(keys.at("score/" + t.name + "/" + m.name));
+      parts.push_back(keys.at(ScoreStageName(t, m)));
   return Chain(parts);
 }
 
@@ -220,7 +220,7 @@ StageResult TablesStage(const PipelineRun& run, const std::vector<SequencePlan>&
     for (const SequencePlan& t : test) {
       input.datasets.push_back(t.name);
       for (const TrackMethod& m : TrackMethods()) {
-        const std::string name = "score/" + t.name + "/" + m.name;
+        const std::string name = ScoreStageName(t, m);
         const nlohmann::json record = nlohmann::json::parse(ReadTextFile(cache.RecordPath(name)));
         input.cells.push_back({t.name, m.name,
                                fs::relative(cache.RecordPath(name), run.out).generic_string(),
@@ -245,7 +245,7 @@ StageResult FiguresStage(const PipelineRun& run, const std::vector<SequencePlan>
   return cache.Run("figures", key.Hex(), {"figures"}, [&] {
     CreateFolder(run.out / "figures");
     nlohmann::json files = nlohmann::json::array();
-    for (const fs::path& f : WriteFigures(run, test, coded, bank))
+    for (const fs::path& f : WriteFigures(run, test, coded, bank, cache))
       files.push_back(f.generic_string());
     return nlohmann::json{{"figures", files}};
   });

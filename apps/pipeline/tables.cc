@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <optional>
 
+#include "apps/pipeline/track_stages.h"
+
 namespace codedvo::apps {
 namespace {
 
@@ -24,23 +26,12 @@ struct TableSpec {
   bool ate = false;                  // Table III: a mean column and the paper's column.
 };
 
-struct MethodNames {
-  std::string method, md, tex;
-};
-
-const std::vector<MethodNames>& Methods() {
-  static const std::vector<MethodNames> names = {
-      {"rgbd_gt", "RGB-D, ground-truth depth", "RGB-D, ground-truth depth"},
-      {"aif_ldw", "AiF, L_dw", "AiF, $L_{dw}$"},
-      {"coded_l1", "Coded, L1", "Coded, $L_1$"},
-      {"coded_ldw", "Coded, L_dw", "Coded, $L_{dw}$"}};
-  return names;
-}
-
-MethodNames NamesOf(const std::string& method) {
-  for (const MethodNames& n : Methods())
-    if (n.method == method) return n;
-  return {method, method, method};
+// A method's row labels (track_stages.h's, which name the nets of net_stages.h); a method of no
+// plan is shown by its name.
+TrackMethod NamesOf(const std::string& method) {
+  for (const TrackMethod& m : TrackMethods())
+    if (m.name == method) return m;
+  return {method, method, method, false, ""};
 }
 
 // The paper's own figures (Shah et al., RA-L 2024): the abstract's 0.08 m average ATE on
@@ -191,7 +182,7 @@ void AppendMarkdown(const TableSpec& t, const TableInput& in, std::string* md) {
   }
   *md += "\n" + rule + "\n";
   for (const std::string& method : t.methods) {
-    *md += "| " + NamesOf(method).md + " |";
+    *md += "| " + NamesOf(method).label + " |";
     for (const Cell& c : RowCells(t, in, method))
       *md += !c.value           ? " - |"
              : c.record.empty() ? " " + Number(*c.value) + " |"

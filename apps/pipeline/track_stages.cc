@@ -12,6 +12,7 @@
 #include "core/progress.h"
 #include "core/run_record.h"
 #include "core/sequence_folder.h"
+#include "core/statistics.h"
 #include "core/trajectory.h"
 #include "evaluator/datasets.h"
 #include "evaluator/depth_eval.h"
@@ -84,20 +85,15 @@ AteResult ScoreTrial(const Trajectory& gt, const Trajectory& est, std::string* a
   }
 }
 
-double MedianOf(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
 DatasetKind SequenceKind(const SequencePlan& plan) {
   return plan.dataset.empty() ? DatasetKind::kSequence : DatasetKind::kIclNuim;
 }
 
 std::vector<TrackMethod> TrackMethods() {
-  std::vector<TrackMethod> methods = {{"rgbd_gt", "RGB-D, ground-truth depth", false, ""}};
+  std::vector<TrackMethod> methods = {
+      {"rgbd_gt", "RGB-D, ground-truth depth", "RGB-D, ground-truth depth", false, ""}};
   for (const NetPlan& net : PaperNets())
-    methods.push_back({net.name, net.label, net.coded, net.name});
+    methods.push_back({net.name, net.label, net.tex, net.coded, net.name});
   return methods;
 }
 
@@ -150,12 +146,16 @@ StageResult TrackStage(const PipelineRun& run, const TrackMethod& method, const 
   });
 }
 
+std::string ScoreStageName(const SequencePlan& test, const TrackMethod& method) {
+  return "score/" + test.name + "/" + method.name;
+}
+
 StageResult ScoreStage(const PipelineRun& run, const TrackMethod& method, const SequencePlan& test,
                        bool with_peer, const std::string& upstream_key, const StageCache& cache) {
   ContentHash key;
   key.Add(std::string("score ") + CodedvoVersion());
   key.Add(upstream_key);
-  return cache.Run("score/" + test.name + "/" + method.name, key.Hex(), {}, [&] {
+  return cache.Run(ScoreStageName(test, method), key.Hex(), {}, [&] {
     const EvalDataset d = OpenEvalDataset(test.folder, SequenceKind(test));
     const Trajectory gt = ReadDatasetGroundTruth(d);
     std::vector<double> ate;
@@ -167,7 +167,7 @@ StageResult ScoreStage(const PipelineRun& run, const TrackMethod& method, const 
       alignments.push_back(alignment);
     }
     nlohmann::json stats = {{"sequence", test.name},    {"method", method.name},
-                            {"label", method.label},    {"ate_rmse_m", MedianOf(ate)},
+                            {"label", method.label},    {"ate_rmse_m", Median(ate)},
                             {"ate_rmse_m_trials", ate}, {"ate_alignment_trials", alignments}};
     if (!method.net.empty()) stats["depth"] = DepthScores(method, test, d.listing.depth_scale);
     if (with_peer) stats["orbslam2"] = PeerScores(run, method, test, gt);

@@ -24,14 +24,11 @@ namespace codedvo::apps {
 // One way of tracking a test sequence.
 struct TrackMethod {
   std::string name;    // rgbd_gt, or the net's name (its pred_depth_ folder).
-  std::string label;   // Row label in the tables.
+  std::string label;   // Row label in the tables (Markdown, CSV).
+  std::string tex;     // The same in LaTeX.
   bool coded = false;  // Coded RGB in (else the all-in-focus rgb/).
   std::string net;     // The net whose depth is used; empty: the ground-truth depth.
 };
-
-// The median as the paper reports trials (the mean of the middle two for an even count); values
-// must not be empty.
-double MedianOf(std::vector<double> values);
 
 // How the evaluator reads a plan's folder: our sequence folder, or ICL-NUIM (--dataset: its
 // frame-index timestamps, fy = +480 and the ground truth's reflection).
@@ -45,8 +42,12 @@ StageResult TrackStage(const PipelineRun& run, const TrackMethod& method, const 
                        const std::string& coded_folder, const std::string& upstream_key,
                        const StageCache& cache);
 
+// The name of the score stage of method on test, "score/<test>/<method>" (its record is
+// stages/<name>.json).
+std::string ScoreStageName(const SequencePlan& test, const TrackMethod& method);
+
 // Scores the trials of method on test (and its depth maps, for a net; and the ORB-SLAM2 peer's
-// trials, with_peer).
+// trials, with_peer). Its record's stats hold ate_rmse_m_trials, trial by trial.
 StageResult ScoreStage(const PipelineRun& run, const TrackMethod& method, const SequencePlan& test,
                        bool with_peer, const std::string& upstream_key, const StageCache& cache);
 
