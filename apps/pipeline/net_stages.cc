@@ -29,6 +29,8 @@ depthnet::TrainingOptions NetOptions(const PipelineConfig& c, const NetPlan& net
   o.coded_folder = net.coded ? coded_folder : "";
   o.batch = c.batch;
   o.epochs = c.epochs;
+  o.size = c.crop;
+  o.random_crop = c.random_crop;
   o.Check();
   return o;
 }
@@ -66,9 +68,10 @@ depthnet::PredictionFrames ShardOf(const PipelineRun& run, depthnet::PredictionF
 }  // namespace
 
 const std::vector<NetPlan>& PaperNets() {
-  static const std::vector<NetPlan> nets = {{"aif_ldw", "AiF, L_dw", false, true},
-                                            {"coded_l1", "Coded, L1", true, false},
-                                            {"coded_ldw", "Coded, L_dw", true, true}};
+  static const std::vector<NetPlan> nets = {
+      {"aif_ldw", "AiF, L_dw", "AiF, $L_{dw}$", false, true},
+      {"coded_l1", "Coded, L1", "Coded, $L_1$", true, false},
+      {"coded_ldw", "Coded, L_dw", "Coded, $L_{dw}$", true, true}};
   return nets;
 }
 

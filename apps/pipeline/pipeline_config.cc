@@ -18,6 +18,8 @@ PipelineConfig PipelineConfig::ForProfile(const std::string& profile) {
   c.net_width = 64;
   c.epochs = 80;
   c.batch = 3;
+  c.crop = {0, 0};
+  c.random_crop = false;
   c.learning_rate = 1e-4;
   c.trials = 5;
   return c;
@@ -35,6 +37,11 @@ void PipelineConfig::Check() const {
   Ensure(model == "layered" || model == "linear", "bench: code.model must be layered or linear");
   Ensure(net_width >= 1 && net_width <= 256, "bench: train.width must be in [1, 256]");
   Ensure(epochs >= 1 && batch >= 1, "bench: train.epochs and train.batch must be >= 1");
+  Ensure((crop[0] == 0 && crop[1] == 0) ||
+             (crop[0] >= 16 && crop[1] >= 16 && crop[0] <= width && crop[1] <= height),
+         "bench: train.crop must be 0 0 (whole frames) or at least 16 x 16 and within "
+         "render.width x render.height");
+  Ensure(!random_crop || crop[0] > 0, "bench: train.random_crop needs a train.crop size");
   Ensure(learning_rate > 0.0, "bench: train.learning_rate must be positive");
   Ensure(net_seed >= -1, "bench: train.seed must be >= 0 (or -1: the run's seed)");
   Ensure(trials >= 1, "bench: track.trials must be >= 1");
@@ -57,6 +64,9 @@ OptionTable<PipelineConfig> PipelineConfig::Table() {
   t.Add("train.width", &C::net_width, "U-Net width");
   t.Add("train.epochs", &C::epochs, "Training epochs");
   t.Add("train.batch", &C::batch, "Batch size");
+  t.Add("train.crop", &C::crop, "Training crop width, height, pixels (0 0: whole frames)");
+  t.Add("train.random_crop", &C::random_crop,
+        "Crop at a random place per sample and epoch (false: the centre)");
   t.Add("train.learning_rate", &C::learning_rate, "Adam's learning rate");
   t.Add("train.seed", &C::net_seed,
         "Seed of the nets' weights and sample order (-1: seed); varies the nets alone");

@@ -4,6 +4,7 @@
 // overrides them key by key, and an unknown key is an error that names it.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -28,9 +29,15 @@ struct PipelineConfig {
   std::string bank;               // PSF bank (.npy or .exr); empty: the published CodedVO bank.
   std::string model = "layered";  // Coding model: layered (the paper's) or linear.
   // Train (evaluator/depthnet): the three nets of the paper's tables.
-  int net_width = 16;           // U-Net width (the paper's: 64).
-  int epochs = 8;               // Training epochs.
-  int batch = 4;                // Batch size.
+  int net_width = 16;  // U-Net width (the paper's: 64).
+  int epochs = 48;     // Training epochs.
+  int batch = 8;       // Batch size.
+  // Training crop width, height in pixels (0 0: whole frames, the paper's), and whether it sits
+  // at a random place per sample and epoch (else the centre). The quick profile's random 64 x 64
+  // crops give many distinct samples per frame and make the nets read local cues (the coded
+  // blur) rather than learn the training room's layout.
+  std::array<int, 2> crop = {64, 64};
+  bool random_crop = true;
   double learning_rate = 1e-3;  // Adam's step size (the paper's 1e-4 is for 80 epochs).
   int net_seed = -1;            // Initial weights and sample order; -1: seed (one seed for all).
   // Track (odometry/): trials per sequence and method; the median is reported.

@@ -99,20 +99,25 @@ TrainingSet ListTrainingSet(const fs::path& root, InputKind input,
   return set;
 }
 
-Image CenterCrop(const Image& image, int crop_width, int crop_height, const std::string& context) {
+Image Crop(const Image& image, int crop_width, int crop_height, CropPlace place,
+           const std::string& context) {
   if (crop_width == 0 && crop_height == 0) return image;
   if (crop_width > image.width || crop_height > image.height)
     throw Error(context + ": " + std::to_string(image.width) + "x" + std::to_string(image.height) +
                 " is smaller than the crop " + std::to_string(crop_width) + "x" +
                 std::to_string(crop_height) + " (--size)");
-  const int left = static_cast<int>(std::nearbyint((image.width - crop_width) / 2.0));
-  const int top = static_cast<int>(std::nearbyint((image.height - crop_height) / 2.0));
+  const int left = static_cast<int>(std::nearbyint(place.left * (image.width - crop_width)));
+  const int top = static_cast<int>(std::nearbyint(place.top * (image.height - crop_height)));
   Image crop(crop_width, crop_height, image.channels);
   const size_t row = static_cast<size_t>(crop_width) * image.channels;
   for (int y = 0; y < crop_height; ++y)
     std::copy_n(image.pixels.data() + (size_t(top + y) * image.width + left) * image.channels, row,
                 crop.pixels.data() + y * row);
   return crop;
+}
+
+Image CenterCrop(const Image& image, int crop_width, int crop_height, const std::string& context) {
+  return Crop(image, crop_width, crop_height, CropPlace{}, context);
 }
 
 void FlipLeftRight(Image* image) {
@@ -122,7 +127,8 @@ void FlipLeftRight(Image* image) {
         std::swap(image->At(x, y, c), image->At(image->width - 1 - x, y, c));
 }
 
-NetSample LoadNetSample(const TrainingSample& sample, int crop_width, int crop_height) {
+NetSample LoadNetSample(const TrainingSample& sample, int crop_width, int crop_height,
+                        CropPlace place) {
   const Image image = ReadImage(sample.image);
   if (image.channels != 3)
     ThrowFileError(sample.image, "the input image must have 3 channels (RGB), found " +
@@ -132,8 +138,8 @@ NetSample LoadNetSample(const TrainingSample& sample, int crop_width, int crop_h
     ThrowFileError(sample.depth, "depth size differs from its image " + sample.image.string());
   for (float& d : depth.pixels)
     if (!std::isfinite(d) || d < 0.0f) d = 0.0f;
-  return {CenterCrop(image, crop_width, crop_height, sample.image.string()),
-          CenterCrop(depth, crop_width, crop_height, sample.depth.string())};
+  return {Crop(image, crop_width, crop_height, place, sample.image.string()),
+          Crop(depth, crop_width, crop_height, place, sample.depth.string())};
 }
 
 }  // namespace codedvo::depthnet

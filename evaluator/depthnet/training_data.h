@@ -50,18 +50,31 @@ TrainingSet ListTrainingSet(const std::filesystem::path& root, InputKind input,
 // Codedphasecam-* folder. Throws naming root when there is none, or several and no name.
 std::filesystem::path ChooseCodedFolder(const std::filesystem::path& root, const std::string& name);
 
-// The centre crop_width x crop_height of image, placed as torchvision's CenterCrop (the released
-// code's data.py): top = round((height - crop_height) / 2), halves to even. 0 x 0: image as it
-// is. Throws naming context when the crop is larger than the image.
+// Where a crop sits in its image: the fractions of the spare width and height (image side minus
+// crop side) left of and above it. {0.5, 0.5} is the centre.
+struct CropPlace {
+  double left = 0.5;  // In [0, 1]: 0 at the left edge, 1 at the right.
+  double top = 0.5;   // In [0, 1]: 0 at the top edge, 1 at the bottom.
+};
+
+// The crop_width x crop_height of image at place: left = round(place.left * (width -
+// crop_width)), halves to even, and top likewise, so the centre is torchvision's CenterCrop (the
+// released code's data.py). 0 x 0: image as it is. Throws naming context when the crop is larger
+// than the image.
+Image Crop(const Image& image, int crop_width, int crop_height, CropPlace place,
+           const std::string& context);
+
+// Crop at the centre.
 Image CenterCrop(const Image& image, int crop_width, int crop_height, const std::string& context);
 
 // Mirrors image left-right in place.
 void FlipLeftRight(Image* image);
 
 // A sample as the net takes it (depth_net.h): the image in [0, 1], its depth in metres with
-// NaN, infinite and negative values set to 0 (invalid, left out of the loss), both centre-cropped
-// to crop_width x crop_height (0 x 0: no crop). Throws naming the file for a wrong channel count
-// or a depth of another size.
-NetSample LoadNetSample(const TrainingSample& sample, int crop_width, int crop_height);
+// NaN, infinite and negative values set to 0 (invalid, left out of the loss), both cropped to
+// crop_width x crop_height at place (0 x 0: no crop). Throws naming the file for a wrong channel
+// count or a depth of another size.
+NetSample LoadNetSample(const TrainingSample& sample, int crop_width, int crop_height,
+                        CropPlace place = {});
 
 }  // namespace codedvo::depthnet

@@ -141,7 +141,9 @@ std::vector<TrainingSet> ListSets(const std::vector<fs::path>& dirs, const Train
 // The scores of the net on the validation sets, in batches of options.batch frames.
 ValidationScores Validate(const Run& run, DepthScorer* scorer) {
   if (run.val.empty() || !scorer) return {};
-  const int w = run.options.size[0], h = run.options.size[1];
+  // Random crops train the net on parts of frames; it is scored on whole ones.
+  const bool whole = run.options.random_crop;
+  const int w = whole ? 0 : run.options.size[0], h = whole ? 0 : run.options.size[1];
   for (const TrainingSet& set : run.val)
     for (size_t first = 0; first < set.samples.size(); first += run.options.batch) {
       const size_t end = std::min(set.samples.size(), first + run.options.batch);
@@ -198,13 +200,16 @@ TrainingRunSummary TrainEpochs(Run& run, DepthScorer* scorer, const TrainingHook
   int64_t samples_done = 0;
   for (int epoch = first_epoch; epoch < o.epochs; ++epoch) {
     const auto plan = EpochPlan(samples.size(), o.net.seed, epoch, o.flip);
+    const std::vector<CropPlace> places =
+        o.random_crop ? CropPlan(samples.size(), o.net.seed, epoch) : std::vector<CropPlace>();
     double total = 0.0;
     for (int b = 0; b < batches; ++b) {
       const auto batch_start = std::chrono::steady_clock::now();
       std::vector<NetSample> batch;
       for (size_t i = size_t(b) * o.batch; i < std::min(plan.size(), size_t(b + 1) * o.batch);
            ++i) {
-        batch.push_back(LoadNetSample(*samples[plan[i].first], o.size[0], o.size[1]));
+        batch.push_back(LoadNetSample(*samples[plan[i].first], o.size[0], o.size[1],
+                                      o.random_crop ? places[i] : CropPlace{}));
         if (plan[i].second) {
           FlipLeftRight(&batch.back().input);
           FlipLeftRight(&batch.back().depth_m);
@@ -262,6 +267,8 @@ void TrainingOptions::Check() const {
   Ensure(no_crop || (size[0] >= kUNetSizeMultiple && size[1] >= kUNetSizeMultiple),
          "training options: size must be 0 0 (no crop) or two sides of at least 16 pixels, got " +
              SizeText(size[0], size[1]));
+  Ensure(!random_crop || !no_crop,
+         "training options: random_crop needs a crop size (size, --size WxH)");
 }
 
 OptionTable<TrainingOptions> TrainingOptions::Table() {
@@ -277,7 +284,9 @@ OptionTable<TrainingOptions> TrainingOptions::Table() {
   t.Add("batch", &O::batch, "Samples per step");
   t.Add("epochs", &O::epochs, "Passes over the training samples");
   t.Add("flip", &O::flip, "Flip samples left-right at random (augmentation)");
-  t.Add("size", &O::size, "Centre crop width and height, pixels (0 0: the data's size)");
+  t.Add("size", &O::size, "Crop width and height, pixels (0 0: the data's size)");
+  t.Add("random_crop", &O::random_crop,
+        "Crop each sample at a random place per epoch (augmentation); false: the centre");
   return t;
 }
 
@@ -291,6 +300,17 @@ std::vector<std::pair<int, bool>> EpochPlan(size_t count, uint64_t seed, int epo
   for (int index : order)
     plan.push_back({index, flip && (rng() & 1)});
   return plan;
+}
+
+std::vector<CropPlace> CropPlan(size_t count, uint64_t seed, int epoch) {
+  // A stream apart from EpochPlan's: its seed mixed with another odd constant.
+  std::mt19937_64 rng(seed * 0xD1B54A32D192ED03ull + static_cast<uint64_t>(epoch) + 1);
+  std::vector<CropPlace> places(count);
+  for (CropPlace& p : places) {
+    p.left = static_cast<double>(rng() >> 11) / static_cast<double>(1ull << 53);
+    p.top = static_cast<double>(rng() >> 11) / static_cast<double>(1ull << 53);
+  }
+  return places;
 }
 
 TrainingRunSummary StartTraining(const TrainingOptions& options, const std::vector<fs::path>& data,

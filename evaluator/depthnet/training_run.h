@@ -36,9 +36,14 @@ struct TrainingOptions {
   int batch = 3;                        // Samples per step (the paper's 3).
   int epochs = 80;                      // Passes over the training samples (the paper's 80).
   bool flip = true;                     // Flip each sample left-right with probability 1/2.
-  std::array<int, 2> size = {0, 0};     // Centre crop width, height; 0 0: the data's own size.
+  std::array<int, 2> size = {0, 0};     // Crop width, height; 0 0: the data's own size.
+  // Where the crop sits: false, the centre (the released code's); true, a new place per sample
+  // and epoch (augmentation: more distinct samples per frame, and a net that must read local
+  // cues such as the coded blur), while validation scores whole frames.
+  bool random_crop = false;
   // Throws naming the field unless batch >= 1, epochs >= 1, size is 0 0 or two sides >= 16,
-  // coded_folder is empty or a Codedphasecam-<D><Model> name, and as net does.
+  // random_crop has a size, coded_folder is empty or a Codedphasecam-<D><Model> name, and as
+  // net does.
   void Check() const;
   // Every field, one line each: JSON keys (net's under "net."), help and flags.
   static OptionTable<TrainingOptions> Table();
@@ -121,5 +126,10 @@ TrainingRunSummary ResumeTraining(const std::filesystem::path& run_dir, int epoc
 
 // The order of count samples in epoch (0-based) and each one's flip, from the seed alone.
 std::vector<std::pair<int, bool>> EpochPlan(size_t count, uint64_t seed, int epoch, bool flip);
+
+// The random crop places (TrainingOptions::random_crop) of the count samples of epoch, in
+// EpochPlan's order, from the seed alone; a stream apart from EpochPlan's, so that turning
+// random_crop on leaves the order and the flips as they were.
+std::vector<CropPlace> CropPlan(size_t count, uint64_t seed, int epoch);
 
 }  // namespace codedvo::depthnet

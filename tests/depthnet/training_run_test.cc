@@ -81,8 +81,10 @@ class ScriptedScorer final : public DepthScorer {
  public:
   std::vector<double> l1_lt3, l1;  // l1: 1 if empty.
   int frames = 0, takes = 0;
+  std::set<int> widths;  // Of the frames scored.
   void Add(const Image& gt, const Image& pred, const std::string&) override {
     EXPECT_EQ(gt.width, pred.width);
+    widths.insert(gt.width);
     ++frames;
   }
   ValidationScores Take() override {
@@ -151,6 +153,61 @@ TEST(TrainingRun, CropsAreCentredAsTorchvisionsAndFlipsMirror) {
   EXPECT_EQ(image.At(3, 1), 13.0f);
 }
 
+TEST(TrainingRun, CropsSitWhereTheirPlaceSays) {
+  Image image(7, 6, 1);
+  for (int y = 0; y < 6; ++y)
+    for (int x = 0; x < 7; ++x)
+      image.At(x, y) = 10.0f * y + x;
+  EXPECT_EQ(Crop(image, 4, 3, {0.0, 0.0}, "f").At(0, 0), 0.0f);
+  EXPECT_EQ(Crop(image, 4, 3, {1.0, 1.0}, "f").At(0, 0), 33.0f);  // left 3, top 3.
+  EXPECT_EQ(Crop(image, 4, 3, {1.0, 1.0}, "f").At(3, 2), 56.0f);  // The last pixel.
+  EXPECT_EQ(Crop(image, 4, 3, {0.4, 0.9}, "f").At(0, 0), 31.0f);  // round 1.2, round 2.7.
+  EXPECT_EQ(Crop(image, 4, 3, {}, "f").pixels, CenterCrop(image, 4, 3, "f").pixels);
+}
+
+TEST(TrainingRun, RandomCropPlacesComeFromTheSeedAndEpochAndSpreadOverTheFrame) {
+  const auto a = CropPlan(200, 7, 2);
+  ASSERT_EQ(a.size(), 200u);
+  int left_low = 0, left_high = 0, top_low = 0, top_high = 0;
+  for (const CropPlace& p : a) {
+    ASSERT_GE(p.left, 0.0);
+    ASSERT_LT(p.left, 1.0);
+    ASSERT_GE(p.top, 0.0);
+    ASSERT_LT(p.top, 1.0);
+    left_low += p.left<0.25, left_high += p.left> 0.75;
+    top_low += p.top<0.25, top_high += p.top> 0.75;
+  }
+  // Uniform: about 50 of 200 in each quarter.
+  for (int count : {left_low, left_high, top_low, top_high}) {
+    EXPECT_GT(count, 25);
+    EXPECT_LT(count, 75);
+  }
+  const auto b = CropPlan(200, 7, 2);
+  const auto c = CropPlan(200, 7, 3);
+  const auto d = CropPlan(200, 8, 2);
+  EXPECT_EQ(a[5].left, b[5].left);
+  EXPECT_EQ(a[5].top, b[5].top);
+  EXPECT_NE(a[5].left, c[5].left);
+  EXPECT_NE(a[5].left, d[5].left);
+}
+
+TEST(TrainingRun, RandomCropsTrainOnPartsOfFramesAndValidateOnWholeOnes) {
+  testing::TempDir dir;
+  WriteSequence(dir.path() / "train", 4);
+  WriteSequence(dir.path() / "val", 2);
+  ScriptedScorer scorer;
+  scorer.l1_lt3 = {0.5, 0.4};
+  TrainingOptions o = Options(2);
+  o.size = {16, 16};
+  o.random_crop = true;
+  StartTraining(o, {dir.path() / "train"}, {dir.path() / "val"}, dir.path() / "run",
+                ConstantMaker(), &scorer, {});
+  EXPECT_EQ(scorer.widths, std::set<int>{24});  // Whole 24 x 20 frames, not 16 x 16 crops.
+  o.size = {0, 0};
+  EXPECT_EQ(ErrorOf([&] { o.Check(); }),
+            "training options: random_crop needs a crop size (size, --size WxH)");
+}
+
 TEST(TrainingRun, WritesTheRunsFilesAndKeepsTheBestEpoch) {
   testing::TempDir dir;
   WriteSequence(dir.path() / "train", 5);
@@ -168,6 +225,7 @@ TEST(TrainingRun, WritesTheRunsFilesAndKeepsTheBestEpoch) {
   EXPECT_EQ(s.epochs_this_call, 3);
   EXPECT_EQ(s.samples_per_epoch, 5);
   EXPECT_EQ(scorer.frames, 9);
+  EXPECT_EQ(scorer.widths, std::set<int>{16});  // Centre crops, as trained.
   ASSERT_EQ(s.log.size(), 3u);
   EXPECT_TRUE(s.log[0].best);
   EXPECT_TRUE(s.log[1].best);

@@ -42,7 +42,8 @@ class BenchCli : public ::testing::Test {
 
 constexpr char kTiny[] =
     R"({"scenes": {"train": ["builtin:livingroom"], "test": ["builtin:corridor"]},
-        "render": {"width": 40, "height": 32, "train_frames": 1, "test_frames": 1, "spp": 1}})";
+        "render": {"width": 40, "height": 32, "train_frames": 1, "test_frames": 1, "spp": 1},
+        "train": {"crop": [32, 32]}})";
 
 TEST_F(BenchCli, RunsTheStagesAndSkipsThemTheSecondTime) {
   const std::string args = "bench --config " + Q(Config(kTiny)) + " --out " + Q(dir_ / "r") +
@@ -78,7 +79,7 @@ std::string ReadFile(const fs::path& path) {
 constexpr char kTinyFull[] =
     R"({"scenes": {"train": ["builtin:livingroom"], "test": ["builtin:corridor"]},
         "render": {"width": 64, "height": 48, "train_frames": 4, "test_frames": 6, "spp": 1},
-        "train": {"width": 16, "epochs": 3, "batch": 1},
+        "train": {"width": 16, "epochs": 3, "batch": 1, "crop": [32, 32]},
         "track": {"trials": 2, "orbslam2": ""}})";
 
 TEST_F(BenchCli, AKilledRunResumesToTheTablesOfAnUninterruptedOne) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -139,11 +140,20 @@ TEST(PipelineConfig, ProfilesAndStrictKeys) {
   EXPECT_EQ(paper.epochs, 80);
   EXPECT_DOUBLE_EQ(paper.learning_rate, 1e-4);
   EXPECT_EQ(paper.trials, 5);
+  EXPECT_EQ(paper.crop, (std::array<int, 2>{0, 0}));  // Whole frames.
+  EXPECT_FALSE(paper.random_crop);
+  const PipelineConfig quick = PipelineConfig::ForProfile("quick");
+  EXPECT_EQ(quick.crop, (std::array<int, 2>{64, 64}));
+  EXPECT_TRUE(quick.random_crop);
   EXPECT_THROW(PipelineConfig::ForProfile("fast"), std::exception);
   EXPECT_EQ(ConfigError(R"({"render": {"width": 320}})"), "no error");
   EXPECT_NE(ConfigError(R"({"render": {"widht": 320}})").find("render.widht"), std::string::npos);
   EXPECT_NE(ConfigError(R"({"render": {"spp": 0}})").find("render.spp"), std::string::npos);
   EXPECT_NE(ConfigError(R"({"code": {"model": "blurry"}})").find("code.model"), std::string::npos);
+  EXPECT_NE(ConfigError(R"({"train": {"crop": [200, 64]}})").find("train.crop"), std::string::npos);
+  EXPECT_NE(ConfigError(R"({"train": {"crop": [0, 0]}})").find("train.random_crop"),
+            std::string::npos);
+  EXPECT_EQ(ConfigError(R"({"train": {"crop": [0, 0], "random_crop": false}})"), "no error");
 }
 
 // bench/paper.json is the paper profile, key for key (the README points users to it).
@@ -162,6 +172,7 @@ PipelineRun TinyRun(const fs::path& out) {
   run.config.train_frames = 2;
   run.config.test_frames = 1;
   run.config.spp = 2;
+  run.config.crop = {32, 32};  // Random crops, as the quick profile's, within 48 x 36.
   run.out = out;
   run.shared = CODEDVO_SHARED_DIR;
   run.threads = 2;

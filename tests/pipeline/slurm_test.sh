@@ -81,7 +81,7 @@ until=figures
 cat >"$t/tiny.json" <<JSON
 {"scenes": {"train": ["builtin:livingroom"], "test": ["builtin:corridor"]},
  "render": {"width": 64, "height": 48, "train_frames": 5, "test_frames": 6, "spp": 1},
- "train": {"width": 4, "epochs": 1, "batch": 2}, "track": {"trials": 1, "orbslam2": ""}}
+ "train": {"width": 4, "epochs": 1, "batch": 2, "crop": [32, 32]}, "track": {"trials": 1, "orbslam2": ""}}
 JSON
 args=(--config "$t/tiny.json" --shared "$shared")
 start=$(date +%s)
