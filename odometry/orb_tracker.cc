@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "odometry/pose_optimizer.h"
+#include "odometry/se3_update.h"
 
 namespace codedvo::odometry {
 namespace {
@@ -26,7 +27,7 @@ OrbTracker::OrbTracker(const Intrinsics& intrinsics, const OrbBackendOptions& op
       options_(options),
       bf_(options.virtual_baseline_m * intrinsics.fx),
       depth_outlier_deviation_(depth_outlier_deviation),
-      first_cam_from_world_(world_from_first.inverse()),
+      first_cam_from_world_(Orthonormalised(world_from_first).inverse()),
       concurrent_mapping_(concurrent_mapping) {
   options_.Check();
   k_.Check();
@@ -40,10 +41,11 @@ bool OrbTracker::Track(OrbFeatures features, const Image& depth_m) {
     TimeMapping([this] { FinishLocalBundle(); });
   if (has_last_) UpdateLastFrame();
   const Eigen::Isometry3d predicted =
-      has_last_ ? velocity_ * last_.cam_from_world : first_cam_from_world_;
+      has_last_ ? Orthonormalised(velocity_ * last_.cam_from_world) : first_cam_from_world_;
   bool ok = false;
   if (initialised_) {
     ok = (TrackWithMotionModel(&frame) || TrackReferenceKeyFrame(&frame)) && TrackLocalMap(&frame);
+    ok = ok && frame.cam_from_world.matrix().allFinite();  // A diverged solve is a loss.
   }
   if (ok) {
     velocity_ = frame.cam_from_world * last_.cam_from_world.inverse();

@@ -52,6 +52,16 @@ inline Eigen::Matrix3d Skew(const Eigen::Vector3d& w) {
   return s;
 }
 
+// pose with its rotation made orthonormal again (through a normalised quaternion, as g2o's
+// SE3Quat). Isometry3d's inverse() transposes the rotation, so a pose a rounding away from
+// SO(3) that is composed with its own inverse frame after frame (a tracker lost on every frame,
+// restarting where it was) grows that error about threefold per frame.
+inline Eigen::Isometry3d Orthonormalised(const Eigen::Isometry3d& pose) {
+  Eigen::Isometry3d out = pose;
+  out.linear() = Eigen::Quaterniond(pose.linear()).normalized().toRotationMatrix();
+  return out;
+}
+
 // T <- Exp(xi) T. The rotation goes through a normalised quaternion so that many composed
 // updates stay orthonormal to rounding (as g2o's SE3Quat).
 inline Eigen::Isometry3d LeftUpdate(const Vector6d& xi, const Eigen::Isometry3d& pose) {

@@ -267,6 +267,34 @@ TEST_F(OrbOdometryTest, LossIsCountedAndTrackingRestarts) {
   EXPECT_LT(MaxRotationErrorDeg(r, gt_), 1.0);
 }
 
+// Frames of random noise (no two alike) over valid depth: each one starts a map that the next
+// cannot match, so the tracker is lost and restarts on every frame, keeping its pose. Started
+// from a rotation a little off SO(3) (1e-10, as a pose from a rounded quaternion but larger),
+// the poses stay where they began; composing that rotation with its own inverse frame after
+// frame once grew the error threefold per frame, to infinities and NaN in 48 frames.
+TEST_F(OrbOdometryTest, ATrackerLostOnEveryFrameStaysWhereItWasAndFinite) {
+  const std::vector<FrameFiles> frames = CopyOfWalk();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> grey(0.0f, 1.0f);
+  for (size_t i = 1; i < frames.size(); ++i) {
+    Image noise(Camera().width, Camera().height, 3);
+    for (float& v : noise.pixels)
+      v = grey(rng);
+    WriteImage(frames[i].rgb, noise);
+  }
+  Eigen::Isometry3d start = gt_[0];
+  start.linear() *= 1.0 + 1e-10;
+  const OdometryResult r = RunOdometry(frames, Camera(), OrbOptionsFor(1), start);
+  EXPECT_EQ(r.frames, 20);
+  EXPECT_GE(r.losses, 15);
+  ASSERT_EQ(r.trajectory.poses.size(), 20u);
+  for (const auto& pose : r.trajectory.poses) {
+    const Eigen::Isometry3d world_from_cam = pose.WorldFromCam();
+    ASSERT_TRUE(world_from_cam.matrix().allFinite());
+    EXPECT_LT((world_from_cam.translation() - gt_[0].translation()).norm(), 1e-6);
+  }
+}
+
 // Each bad input is one Error whose message names the file and the problem.
 void ExpectError(const std::vector<FrameFiles>& frames, const std::string& file,
                  const std::string& problem) {
