@@ -102,11 +102,8 @@ void RunBench(const BenchFlags& f, const CommandContext& context) {
       {"stages", nlohmann::json::array()}};
   for (const StageResult& s : stages)
     record.stats["stages"].push_back(s.ToJson());
-  // Shards of an array job run at once: each keeps its own record.
-  const fs::path record_file = run.shard_count == 1
-                                   ? run.out / "run.json"
-                                   : run.out / ("run.shard-" + std::to_string(run.shard_index) +
-                                                "-of-" + std::to_string(run.shard_count) + ".json");
+  const fs::path record_file =
+      run.out / ("run" + ShardRecordSuffix(run.shard_index, run.shard_count));
   WriteRunRecord(record_file, context.command_line, record);
   if (f.quiet) return;
   if (run.shard_count > 1) {

@@ -175,12 +175,8 @@ void RunBatch(const BankFlags& bank_flags, const CodeFlags& f, const CommandCont
   record.stats["layers"] = bank.DepthCount();
   record.stats["seconds_with_bank"] = seconds;
   record.options["shard"] = f.shard;
-  // Shards of an array job code at once: each keeps its own record.
   const fs::path record_path =
-      result.folder.string() + (batch.shard_count == 1
-                                    ? std::string(".json")
-                                    : ".shard-" + std::to_string(batch.shard_index) + "-of-" +
-                                          std::to_string(batch.shard_count) + ".json");
+      result.folder.string() + ShardRecordSuffix(batch.shard_index, batch.shard_count);
   WriteRunRecord(record_path, context.command_line, record);
   PrintBatchSummary(result, seconds, record_path);
 }

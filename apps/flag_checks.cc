@@ -127,4 +127,9 @@ void ParseShard(const std::string& text, int* index, int* count) {
     throw UsageError("--shard '" + text + "': need 0 <= i < N");
 }
 
+std::string ShardRecordSuffix(int index, int count) {
+  if (count == 1) return ".json";
+  return ".shard-" + std::to_string(index) + "-of-" + std::to_string(count) + ".json";
+}
+
 }  // namespace codedvo::apps

@@ -27,6 +27,10 @@ CLI::Validator IntegerIn(long long min, long long max);
 // --shard's "i/N" -> (i, N), 0 <= i < N. Throws UsageError naming the flag and value otherwise.
 void ParseShard(const std::string& text, int* index, int* count);
 
+// The ending of a run record's name: ".json" for an unsharded run, ".shard-i-of-N.json" for
+// shard i of N, so that the tasks of an array job, which run at once, keep a record each.
+std::string ShardRecordSuffix(int index, int count);
+
 // Validator: a number (strtod syntax, "inf" and "nan" included): "'abc' is not a number".
 CLI::Validator IsNumber();
 

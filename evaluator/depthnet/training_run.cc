@@ -201,15 +201,15 @@ TrainingRunSummary TrainEpochs(Run& run, DepthScorer* scorer, const TrainingHook
   for (int epoch = first_epoch; epoch < o.epochs; ++epoch) {
     const auto plan = EpochPlan(samples.size(), o.net.seed, epoch, o.flip);
     const std::vector<CropPlace> places =
-        o.random_crop ? CropPlan(samples.size(), o.net.seed, epoch) : std::vector<CropPlace>();
+        o.random_crop ? CropPlan(samples.size(), o.net.seed, epoch)
+                      : std::vector<CropPlace>(samples.size());  // Every one at the centre.
     double total = 0.0;
     for (int b = 0; b < batches; ++b) {
       const auto batch_start = std::chrono::steady_clock::now();
       std::vector<NetSample> batch;
       for (size_t i = size_t(b) * o.batch; i < std::min(plan.size(), size_t(b + 1) * o.batch);
            ++i) {
-        batch.push_back(LoadNetSample(*samples[plan[i].first], o.size[0], o.size[1],
-                                      o.random_crop ? places[i] : CropPlace{}));
+        batch.push_back(LoadNetSample(*samples[plan[i].first], o.size[0], o.size[1], places[i]));
         if (plan[i].second) {
           FlipLeftRight(&batch.back().input);
           FlipLeftRight(&batch.back().depth_m);

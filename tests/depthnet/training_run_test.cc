@@ -174,8 +174,10 @@ TEST(TrainingRun, RandomCropPlacesComeFromTheSeedAndEpochAndSpreadOverTheFrame) 
     ASSERT_LT(p.left, 1.0);
     ASSERT_GE(p.top, 0.0);
     ASSERT_LT(p.top, 1.0);
-    left_low += p.left<0.25, left_high += p.left> 0.75;
-    top_low += p.top<0.25, top_high += p.top> 0.75;
+    left_low += p.left < 0.25;
+    left_high += p.left > 0.75;
+    top_low += p.top < 0.25;
+    top_high += p.top > 0.75;
   }
   // Uniform: about 50 of 200 in each quarter.
   for (int count : {left_low, left_high, top_low, top_high}) {
