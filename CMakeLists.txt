@@ -8,6 +8,14 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# LLVM's linker where Debian's lld is installed (scripts/setup installs it): it links the large
+# test binaries about five times faster than ld.bfd, which CI's 2 cores notice. -DCODEDVO_LLD=OFF
+# keeps the compiler's default linker.
+option(CODEDVO_LLD "Link with ld.lld when it is installed" ON)
+find_program(CODEDVO_LLD_PROGRAM ld.lld)
+if(CODEDVO_LLD AND CODEDVO_LLD_PROGRAM)
+  add_link_options(-fuse-ld=lld)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(CodedvoDependencies)

@@ -6,10 +6,12 @@ BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 # make test-sanitize: the whole suite under AddressSanitizer + UndefinedBehaviorSanitizer, built
-# by clang in its own folder with -DCODEDVO_FUZZ=ON (cmake/CodedvoFuzz.cmake), so that make fuzz
-# links its libFuzzer targets against the same instrumented libraries. Any UB report fails the
-# test (no recovery); LeakSanitizer runs at every exit, with only the third-party leaks of
-# tests/sanitize/lsan.supp suppressed. The Slurm test (label cluster) runs in make test only.
+# by clang with line tables only (the reports' stacks need files and lines, not variables; it
+# compiles and links faster than -g) in its own folder with -DCODEDVO_FUZZ=ON
+# (cmake/CodedvoFuzz.cmake), so that make fuzz links its libFuzzer targets against the same
+# instrumented libraries. Any UB report fails the test (no recovery); LeakSanitizer runs at
+# every exit, with only the third-party leaks of tests/sanitize/lsan.supp suppressed.
+# The Slurm test (label cluster) runs in make test only.
 SANITIZE_DIR ?= build-sanitize
 # The sanitizer build is also the build without libtorch (-DCODEDVO_WITH_TORCH=OFF) that CI must
 # configure and build (issue 12): its suite then checks train / predict's message for that case.
@@ -46,7 +48,7 @@ test: build
 sanitize-configure: setup
 	@scripts/setup fuzz
 	@cmake -S . -B $(SANITIZE_DIR) -DCODEDVO_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++ \
-	  -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g" \
+	  -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -gline-tables-only" \
 	  -DCODEDVO_WITH_TORCH=$(SANITIZE_TORCH) $(CMAKE_FLAGS) >/dev/null
 
 test-sanitize: sanitize-configure
