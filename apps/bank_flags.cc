@@ -62,6 +62,12 @@ void AddMaskFlags(CLI::App* command, BankFlags* flags) {
                    "r <= 1 on the pupil grid)")
       ->type_name("FILE");
   command
+      ->add_option("--pixel-pitch-ratio", flags->source.pixel_pitch_ratio,
+                   "sensor pixel pitch over the bank's, >= 1: each kernel integrated over pixels "
+                   "this many times larger (a camera with the bank's lens and field of view but "
+                   "fewer pixels, e.g. 4 for 160x120 frames with the paper's 640x480 bank)")
+      ->capture_default_str();
+  command
       ->add_option("--config", flags->config,
                    "JSON file of optics parameters (keys as in the run record's "
                    "options.optics, SI units); flags override it; an unknown key is an error")
@@ -86,7 +92,8 @@ optics::BankSource Source(const BankFlags& flags) {
     source.Check(flags.allow_bank);
   } catch (const Error& e) {
     throw Error(std::string(e.what()) + " (flags: " + (flags.allow_bank ? "--bank, " : "") +
-                "--height-map, --zernike, --zernike-basis, --zernike-basis-file, --aperture)");
+                "--height-map, --zernike, --zernike-basis, --zernike-basis-file, --aperture, "
+                "--pixel-pitch-ratio)");
   }
   return source;
 }

@@ -1,11 +1,13 @@
 #include "optics/bank_source.h"
 
+#include <cmath>
 #include <vector>
 
 #include "core/error.h"
 #include "core/image_io.h"
 #include "optics/psf.h"
 #include "optics/psf_bank_io.h"
+#include "optics/psf_resample.h"
 #include "optics/zernike.h"
 
 namespace codedvo::optics {
@@ -25,6 +27,21 @@ PupilMap ResolveHeightMap(const BankSource& source, const OpticsOptions& options
   return map;
 }
 
+// The bank as the file holds it or as the mask gives it, at the bank's own pitch.
+PsfBank LoadOrComputeBank(const BankSource& source, const OpticsOptions& options) {
+  if (source.bank.empty()) {
+    const MaskMaps maps = ResolveMask(source, options);
+    return ComputePsfBank(maps.height_m, maps.aperture, options);
+  }
+  PsfBank bank = ReadPsfBank(source.bank, options.DepthsM());
+  if (LowerExtension(source.bank) == ".npy") {
+    // CodedVO's .npy stores only values: its depths and wavelengths are the options'.
+    bank.wavelengths_m = options.wavelengths_m;
+    bank.parameters["optics"] = options.ToJson();
+  }
+  return bank;
+}
+
 }  // namespace
 
 bool BankSource::HasMask() const {
@@ -33,6 +50,8 @@ bool BankSource::HasMask() const {
 
 void BankSource::Check(bool allow_bank) const {
   const std::string p = "bank source: ";
+  Ensure(std::isfinite(pixel_pitch_ratio) && pixel_pitch_ratio >= 1.0,
+         p + "pixel_pitch_ratio must be a number >= 1 (the sensor's pixels over the bank's)");
   if (!bank.empty()) {
     Ensure(allow_bank, p + "a bank file is not accepted here; give height_map or zernike");
     Ensure(!HasMask() && aperture.empty(),
@@ -63,6 +82,7 @@ nlohmann::json BankSource::ToJson() const {
   if (!zernike.empty()) json["zernike_basis"] = EnumName(kZernikeBasisNames, zernike_basis);
   put("zernike_basis_file", zernike_basis_file);
   put("aperture", aperture);
+  if (pixel_pitch_ratio != 1.0) json["pixel_pitch_ratio"] = pixel_pitch_ratio;
   return json;
 }
 
@@ -78,17 +98,7 @@ MaskMaps ResolveMask(const BankSource& source, const OpticsOptions& options) {
 
 PsfBank ResolveBank(const BankSource& source, const OpticsOptions& options) {
   source.Check(/*allow_bank=*/true);
-  if (source.bank.empty()) {
-    const MaskMaps maps = ResolveMask(source, options);
-    return ComputePsfBank(maps.height_m, maps.aperture, options);
-  }
-  PsfBank bank = ReadPsfBank(source.bank, options.DepthsM());
-  if (LowerExtension(source.bank) == ".npy") {
-    // CodedVO's .npy stores only values: its depths and wavelengths are the options'.
-    bank.wavelengths_m = options.wavelengths_m;
-    bank.parameters["optics"] = options.ToJson();
-  }
-  return bank;
+  return ResamplePsfBank(LoadOrComputeBank(source, options), source.pixel_pitch_ratio);
 }
 
 PsfBank FisherGoldenBank(const std::string& reference_dir) {

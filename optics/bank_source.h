@@ -22,12 +22,16 @@ struct BankSource {
   ZernikeBasisKind zernike_basis = ZernikeBasisKind::kNoll;  // Basis of zernike.
   std::string zernike_basis_file;                            // PhaseCam3D basis (kPhaseCam3D only).
   std::string aperture;                                      // Aperture text file; empty: a disc.
+  // Sensor pixel pitch over the bank's sample pitch: > 1 integrates the kernels over larger
+  // pixels (psf_resample.h), for a camera with the lens and field of view of the bank's but
+  // fewer pixels. 1: the kernels as loaded or computed.
+  double pixel_pitch_ratio = 1.0;
 
   // True when a phase mask is named (height_map or zernike).
   bool HasMask() const;
   // Throws codedvo::Error naming the fields that conflict or are missing: neither a bank nor a
-  // mask, a bank and a mask, height_map and zernike, or a basis file that does not fit the
-  // basis. allow_bank false: a bank file is not accepted.
+  // mask, a bank and a mask, height_map and zernike, a basis file that does not fit the basis,
+  // or a pixel_pitch_ratio below 1. allow_bank false: a bank file is not accepted.
   void Check(bool allow_bank) const;
   // The files and choices named, for run records (empty fields left out).
   nlohmann::json ToJson() const;
@@ -44,7 +48,8 @@ struct MaskMaps {
 MaskMaps ResolveMask(const BankSource& source, const OpticsOptions& options);
 
 // The bank the source describes: loaded (an .npy takes its depths and wavelengths from
-// options) or computed from the mask. Throws naming the file or field at fault.
+// options) or computed from the mask, then resampled to pixel_pitch_ratio. Throws naming the
+// file or field at fault.
 PsfBank ResolveBank(const BankSource& source, const OpticsOptions& options);
 
 // The golden bank (tests/golden/fisher_bank.exr, `make golden`): PhaseCam3D's Fisher mask,

@@ -10,6 +10,7 @@ codedvo_test(test_core SOURCES core/npy_test.cc core/image_io_test.cc core/json_
 # PSF banks (optics: masks, Fourier optics, bank files, goldens) and the `codedvo psf` CLI.
 codedvo_test(test_psf SOURCES optics/psf_reference_test.cc optics/phase_mask_test.cc
   optics/zernike_test.cc optics/psf_physics_test.cc optics/psf_bank_io_test.cc
+  optics/psf_resample_test.cc
   optics/golden_test.cc
   DEPS codedvo_optics PkgConfig::OIIO)
 # Coded-image simulation (optics: models, layer assignment, layer stacks, colour, noise).

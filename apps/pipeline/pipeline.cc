@@ -47,6 +47,12 @@ fs::path BankPath(const PipelineRun& run) {
                                  : fs::path(run.config.bank);
 }
 
+// The bank as the stages see it: its file and the pitch its kernels are resampled to.
+void AddBank(const PipelineRun& run, ContentHash* key) {
+  key->AddFile(BankPath(run));
+  key->Add("pixel pitch ratio " + nlohmann::json(run.config.pixel_pitch_ratio).dump());
+}
+
 // ICL-NUIM's camera (481.2, 480 px at 640 x 480) scaled to the run's size, with a guard band of
 // the bank's kernel radius so that coding sees real pixels beyond the image edge.
 renderer::PinholeCamera RunCamera(const PipelineConfig& c, const optics::PsfBank& bank) {
@@ -148,7 +154,7 @@ StageResult CodeStage(const PipelineRun& run, const SequencePlan& plan, const op
   const std::string folder = CodedFolderName(bank.DepthCount(), run.config.model);
   ContentHash key;
   key.Add(std::string("code ") + CodedvoVersion());
-  key.AddFile(BankPath(run));
+  AddBank(run, &key);
   key.Add(run.config.model);
   // The rendering alone: not what later stages write into the folder (coded images of any
   // bank or model, predicted depth, trajectories). A dataset's view: its link stage's key.
@@ -241,7 +247,7 @@ StageResult FiguresStage(const PipelineRun& run, const std::vector<SequencePlan>
   ContentHash key;
   key.Add(std::string("figures ") + CodedvoVersion());
   key.Add(ScoreKeys(keys, test));
-  key.AddFile(BankPath(run));
+  AddBank(run, &key);
   return cache.Run("figures", key.Hex(), {"figures"}, [&] {
     CreateFolder(run.out / "figures");
     nlohmann::json files = nlohmann::json::array();
@@ -337,6 +343,7 @@ class Runner {
       (p.name.rfind("train_", 0) == 0 ? train_ : test_).push_back(p);
     optics::BankSource source;
     source.bank = BankPath(run_).string();
+    source.pixel_pitch_ratio = run_.config.pixel_pitch_ratio;
     bank_ = optics::ResolveBank(source, optics::OpticsOptions());
     coded_ = CodedFolderName(bank_.DepthCount(), run_.config.model);
     // Opened first, so that a build without libtorch stops before the long stages.

@@ -1,6 +1,8 @@
 // The pipeline's configuration; see pipeline_config.h.
 #include "apps/pipeline/pipeline_config.h"
 
+#include <cmath>
+
 #include "core/error.h"
 
 namespace codedvo::apps {
@@ -35,6 +37,8 @@ void PipelineConfig::Check() const {
   Ensure(spp >= 1 && spp <= 65536, "bench: render.spp must be in [1, 65536]");
   Ensure(seed >= 0, "bench: seed must be >= 0");
   Ensure(model == "layered" || model == "linear", "bench: code.model must be layered or linear");
+  Ensure(std::isfinite(pixel_pitch_ratio) && pixel_pitch_ratio >= 1.0,
+         "bench: code.pixel_pitch_ratio must be a number >= 1");
   Ensure(net_width >= 1 && net_width <= 256, "bench: train.width must be in [1, 256]");
   Ensure(epochs >= 1 && batch >= 1, "bench: train.epochs and train.batch must be >= 1");
   Ensure((crop[0] == 0 && crop[1] == 0) ||
@@ -61,6 +65,8 @@ OptionTable<PipelineConfig> PipelineConfig::Table() {
   t.Add("seed", &C::seed, "Seed of scenes, trajectories, samples and nets");
   t.Add("code.bank", &C::bank, "PSF bank file (empty: the published CodedVO bank)");
   t.Add("code.model", &C::model, "Coding model: layered or linear");
+  t.Add("code.pixel_pitch_ratio", &C::pixel_pitch_ratio,
+        "Sensor pixel pitch over the bank's, >= 1 (kernels integrated over larger pixels)");
   t.Add("train.width", &C::net_width, "U-Net width");
   t.Add("train.epochs", &C::epochs, "Training epochs");
   t.Add("train.batch", &C::batch, "Batch size");

@@ -28,6 +28,9 @@ struct PipelineConfig {
   // Code (optics/coded_image.h): the bank and model every sequence is coded with.
   std::string bank;               // PSF bank (.npy or .exr); empty: the published CodedVO bank.
   std::string model = "layered";  // Coding model: layered (the paper's) or linear.
+  // Sensor pixel pitch over the bank's (optics/psf_resample.h): the bank's kernels integrated
+  // over pixels this many times larger. 1: the bank's own pixels.
+  double pixel_pitch_ratio = 1.0;
   // Train (evaluator/depthnet): the three nets of the paper's tables.
   int net_width = 16;  // U-Net width (the paper's: 64).
   int epochs = 48;     // Training epochs.

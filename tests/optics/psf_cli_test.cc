@@ -57,6 +57,7 @@ TEST(PsfCli, HelpListsEveryOptionWithUnitAndDefault) {
                            "--zernike-basis",
                            "--zernike-basis-file",
                            "--aperture",
+                           "--pixel-pitch-ratio FLOAT=1",
                            "--config",
                            "--bank",
                            "--out",
@@ -130,6 +131,16 @@ TEST(PsfCli, ConvertsThePublishedBank) {
             std::string::npos)
       << mismatch.output;
   EXPECT_FALSE(fs::exists(dir / "q.exr"));
+  // On pixels twice the bank's (optics/psf_resample.h): 13 x 13 kernels, each sum kept, and the
+  // ratio in the bank's parameters and the run record's inputs.
+  const CliResult coarse = RunCli("psf --bank " + published + " --pixel-pitch-ratio 2 --out " +
+                                  (dir / "c.exr").string());
+  ASSERT_EQ(coarse.status, 0) << coarse.output;
+  const optics::PsfBank c = optics::ReadPsfBank(dir / "c.exr", {});
+  EXPECT_EQ(c.kernel_size, 13);
+  EXPECT_NEAR(c.Sum(26, 0), npy.Sum(26, 0), 1e-5);
+  EXPECT_EQ(c.parameters["pixel_pitch_ratio"], 2.0);
+  EXPECT_EQ(ReadJsonFile((dir / "c.json").string())["info"]["inputs"]["pixel_pitch_ratio"], 2.0);
 }
 
 // Runs args, expects failure with an error line containing each of texts, and no output file.
@@ -171,6 +182,10 @@ TEST(PsfCli, BadInputNamesTheFileAndWritesNothing) {
                 "psf --height-map " + kFisher + " --bank " +
                     ReferencePath("codedvo/phasecam-psfs-27.npy") + out,
                 {"not both"});
+  ExpectFailure(dir, "psf --height-map " + kFisher + " --pixel-pitch-ratio 0.5" + out,
+                {"pixel_pitch_ratio must be a number >= 1", "--pixel-pitch-ratio"});
+  ExpectFailure(dir, "psf --height-map " + kFisher + " --pixel-pitch-ratio 40" + out,
+                {"pixel pitch ratio", "must be in [1, 23]"});
   std::ofstream(dir / "z.txt") << "0\n0\n1e-7\n";
   ExpectFailure(dir,
                 "psf --zernike " + (dir / "z.txt").string() + " --zernike-basis phasecam3d" + out,

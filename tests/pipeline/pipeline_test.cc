@@ -154,6 +154,9 @@ TEST(PipelineConfig, ProfilesAndStrictKeys) {
   EXPECT_NE(ConfigError(R"({"train": {"crop": [0, 0]}})").find("train.random_crop"),
             std::string::npos);
   EXPECT_EQ(ConfigError(R"({"train": {"crop": [0, 0], "random_crop": false}})"), "no error");
+  EXPECT_NE(ConfigError(R"({"code": {"pixel_pitch_ratio": 0.5}})").find("code.pixel_pitch_ratio"),
+            std::string::npos);
+  EXPECT_EQ(ConfigError(R"({"code": {"pixel_pitch_ratio": 2}})"), "no error");
 }
 
 // bench/paper.json is the paper profile, key for key (the README points users to it).
@@ -214,6 +217,13 @@ TEST(Pipeline, RendersAndCodesThenSkipsEverythingUnchanged) {
   run.config.model = "layered";
   for (const StageResult& s : RunQuietly(run))
     EXPECT_TRUE(s.skipped) << s.name;
+  // Pixels twice the bank's: 13 x 13 kernels, so a guard band of 7 px (not 12), rendered anew.
+  const fs::path camera = dir.path() / "sequences/test_diningroom/camera.json";
+  EXPECT_EQ(ReadJsonFile(camera)["intrinsics"]["guard_px"], 12);
+  run.config.pixel_pitch_ratio = 2.0;
+  for (const StageResult& s : RunQuietly(run))
+    EXPECT_FALSE(s.skipped) << s.name;
+  EXPECT_EQ(ReadJsonFile(camera)["intrinsics"]["guard_px"], 7);
 }
 
 // Every stage on a few small frames and a tiny net.
