@@ -1,6 +1,7 @@
 // codedvo eval ate | rpe | depth: trajectory errors with evo's semantics and depth-map metrics
 // of the CodedVO paper (evaluator/). Figures go to stdout (text, or one JSON object with
 // --json) and into a run record ({info, stats}) with --record FILE, or next to --per-frame CSV.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -216,6 +217,23 @@ std::vector<DepthFilePair> ResolveDepthInputs(const DepthFlags& flags, DepthEval
   return pairs;
 }
 
+// The bins as a small table (pooled over pixels), or nothing without bins.
+std::string DepthBinsText(const DepthBinSums& bins) {
+  if (bins.BinCount() == 0) return "";
+  std::string text =
+      "  by ground-truth depth (pooled pixels):\n    from_m  to_m   share  delta1  "
+      "l1_m    mean_gt_m  mean_pred_m\n";
+  for (const nlohmann::json& b : DepthBinsJson(bins)) {
+    char line[160];
+    auto num = [](const nlohmann::json& v) { return v.is_null() ? NAN : v.get<double>(); };
+    std::snprintf(line, sizeof(line), "    %-7.2f %-6.2f %-6.3f %-7.3f %-7.3f %-10.3f %.3f\n",
+                  num(b["from_m"]), num(b["to_m"]), num(b["share"]), num(b["delta1"]), num(b["l1"]),
+                  num(b["mean_gt_m"]), num(b["mean_pred_m"]));
+    text += line;
+  }
+  return text;
+}
+
 std::string DepthText(const DepthFlags& flags, const DepthEvalOptions& options,
                       const DepthEvalResult& result) {
   const DepthMetrics& m = result.mean;
@@ -228,7 +246,7 @@ std::string DepthText(const DepthFlags& flags, const DepthEvalOptions& options,
                 flags.pred.string().c_str(), flags.gt.string().c_str(), result.frames.size(),
                 Num(options.metrics.max_depth_m).c_str(), m.delta1, m.delta2, m.delta3, m.abs_rel,
                 m.sq_rel, m.rmse, m.rmse_log, m.l1, m.l1_lt3);
-  return text;
+  return text + DepthBinsText(result.bins);
 }
 
 void RunDepth(const DepthFlags& flags, const CommandContext& context) {
@@ -240,6 +258,7 @@ void RunDepth(const DepthFlags& flags, const CommandContext& context) {
   stats["frames_without_valid_pixels"] = result.frames_without_valid_pixels;
   stats["averaging"] = "per-frame mean";
   stats["pooled"] = DepthMetricsJson(result.pooled);
+  if (result.bins.BinCount() > 0) stats["bins"] = DepthBinsJson(result.bins);
   RunRecord record;
   record.stage = "eval depth";
   record.label = flags.label;

@@ -67,6 +67,7 @@ std::string Format(double v) {
 
 void DepthEvalOptions::Check() const {
   metrics.Check();
+  if (!bin_edges_m.empty()) CheckDepthBinEdges(bin_edges_m, "depth eval options: bin_edges_m");
   Ensure(std::isfinite(gt_depth_scale) && gt_depth_scale > 0,
          "depth eval options: gt_depth_scale must be positive, got " + NumberText(gt_depth_scale));
   Ensure(
@@ -81,6 +82,8 @@ OptionTable<DepthEvalOptions> DepthEvalOptions::Table() {
   t.Add("gt_depth_scale", &O::gt_depth_scale, "PNG code values per metre of the ground truth",
         {"depth-scale"});
   t.Add("pred_depth_scale", &O::pred_depth_scale, "PNG code values per metre of the prediction");
+  t.Add("bin_edges_m", &O::bin_edges_m,
+        "Edges of the ground-truth depth bins scored on their own, metres");
   return t;
 }
 
@@ -158,18 +161,24 @@ DepthEvalResult EvaluateDepth(const std::vector<DepthFilePair>& pairs,
   DepthEvalResult result;
   result.frames.resize(pairs.size());
   std::vector<DepthSums> sums(pairs.size());
+  const DepthBinSums no_pixels =
+      options.bin_edges_m.empty() ? DepthBinSums() : DepthBinSums(options.bin_edges_m);
+  std::vector<DepthBinSums> bins(pairs.size(), no_pixels);
   ParallelFor(static_cast<int>(pairs.size()), options.threads, [&](int i, int) {
     const DepthFilePair& pair = pairs[i];
     const Image gt = ReadDepth(pair.gt, options.gt_depth_scale);
     const Image pred = ReadDepth(pair.pred, options.pred_depth_scale);
-    sums[i] =
-        AccumulateDepth(gt, pred, options.metrics, pair.pred.string() + " vs " + pair.gt.string());
+    const std::string context = pair.pred.string() + " vs " + pair.gt.string();
+    sums[i] = AccumulateDepth(gt, pred, options.metrics, context);
+    if (bins[i].BinCount() > 0) AccumulateDepthBins(gt, pred, options.metrics, context, &bins[i]);
     result.frames[i] = {pair, MetricsFromSums(sums[i])};
   });
   DepthSums pooled;
+  result.bins = no_pixels;
   std::vector<DepthMetrics> per_frame;
   for (size_t i = 0; i < pairs.size(); ++i) {
     pooled.Add(sums[i]);
+    result.bins.Add(bins[i]);
     per_frame.push_back(result.frames[i].metrics);
     result.frames_without_valid_pixels += sums[i].valid == 0;
   }

@@ -1,12 +1,14 @@
 // Scoring a set of predicted depth maps against ground truth: pairs files by stem, reads them
-// (core/depth_io.h: EXR float metres, 16-bit PNG / depth_scale, .npy metres), and averages the
-// per-frame metrics of evaluator/depth_metrics.h over frames.
+// (core/depth_io.h: EXR float metres, 16-bit PNG / depth_scale, .npy metres), averages the
+// per-frame metrics of evaluator/depth_metrics.h over frames and pools the depth bins of
+// evaluator/depth_bins.h.
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "evaluator/depth_bins.h"
 #include "evaluator/depth_metrics.h"
 
 namespace codedvo {
@@ -43,6 +45,8 @@ struct DepthEvalOptions {
   double gt_depth_scale = 1000.0;    // PNG code values per metre of the ground truth.
   double pred_depth_scale = 1000.0;  // PNG code values per metre of the prediction.
   int threads = 0;                   // Frames read in parallel (0: all cores).
+  // Edges of the ground-truth depth ranges scored on their own (depth_bins.h); empty: none.
+  std::vector<double> bin_edges_m = kDefaultDepthBinEdgesM;
   // Throws naming the option that is out of range.
   void Check() const;
   // Every field but threads (the figures do not depend on it), one line each: JSON keys (the
@@ -60,6 +64,7 @@ struct DepthEvalResult {
   DepthMetrics mean;                     // Per-frame metrics averaged over frames.
   DepthMetrics pooled;                   // Every valid pixel of every frame pooled.
   int frames_without_valid_pixels = 0;   // Frames left out of the mean.
+  DepthBinSums bins;                     // Pooled over frames, by options.bin_edges_m.
 };
 
 // Reads and scores every pair. Throws naming the files on a read error or size mismatch, and

@@ -53,8 +53,7 @@ DepthSums AccumulateDepth(const Image& gt_m, const Image& pred_m, const DepthMet
   for (size_t i = 0; i < gt_m.pixels.size(); ++i) {
     const double g = gt_m.pixels[i];
     const double p = pred_m.pixels[i];
-    if (!(std::isfinite(g) && g > 0 && g <= options.max_depth_m)) continue;
-    if (!(std::isfinite(p) && p > 0)) continue;
+    if (!IsValidDepthPair(g, p, options)) continue;
     ++s.valid;
     const double ratio = std::max(g / p, p / g);
     for (int k = 0; k < 3; ++k)

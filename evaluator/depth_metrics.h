@@ -9,6 +9,7 @@
 // the paper and of Eigen et al.); pixel-pooled figures are available too (DepthSums).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -50,6 +51,11 @@ struct DepthMetrics {
   double l1 = 0;                              // m.
   double l1_lt3 = 0;  // m; NaN when no valid pixel is nearer than near_limit_m.
 };
+
+// Whether a (ground truth, prediction) pair is a valid pixel: the rule above.
+inline bool IsValidDepthPair(double g, double p, const DepthMetricOptions& options) {
+  return std::isfinite(g) && g > 0 && g <= options.max_depth_m && std::isfinite(p) && p > 0;
+}
 
 // Sums over one frame. gt and pred must have one channel and the same size; context names the
 // pair in the size-mismatch error.

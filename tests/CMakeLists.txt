@@ -26,7 +26,7 @@ add_dependencies(test_psf_cli codedvo)
 # Evaluator: trajectory I/O, association, alignment (evo agreement), RPE, depth metrics, dataset
 # readers (ICL-NUIM), result tables.
 codedvo_test(test_evaluator SOURCES evaluator/trajectory_io_test.cc evaluator/alignment_test.cc
-  evaluator/association_test.cc evaluator/depth_metrics_test.cc evaluator/icl_nuim_test.cc
+  evaluator/association_test.cc evaluator/depth_metrics_test.cc evaluator/depth_bins_test.cc evaluator/icl_nuim_test.cc
   evaluator/result_table_test.cc evaluator/options_test.cc DEPS codedvo_evaluator)
 # `codedvo eval`, `table` and `plot` end to end (runs the CLI).
 codedvo_test(test_evaluator_cli SOURCES evaluator/cli_test.cc DEPS codedvo_evaluator)

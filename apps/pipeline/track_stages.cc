@@ -66,7 +66,8 @@ nlohmann::json DepthScores(const TrackMethod& method, const SequencePlan& test,
           {"delta1", m.delta1},
           {"rmse", m.rmse},
           {"l1", m.l1},
-          {"l1_lt3", m.l1_lt3}};
+          {"l1_lt3", m.l1_lt3},
+          {"bins", DepthBinsJson(r.bins)}};
 }
 
 }  // namespace
