@@ -89,8 +89,7 @@ StageResult RenderStage(const PipelineRun& run, const SequencePlan& plan,
       scenes::LoadSceneSource(plan.scene, {static_cast<uint64_t>(run.config.seed), 1.0});
   const renderer::RenderOptions options = RunRenderOptions(run, scene, bank);
   const renderer::PinholeCamera camera = RunCamera(run.config, bank);
-  renderer::HandheldOptions handheld;
-  handheld.seed = static_cast<uint64_t>(run.config.seed);
+  const renderer::HandheldOptions handheld = run.config.Handheld(plan.name.rfind("train_", 0) == 0);
   ContentHash key;
   key.Add(std::string("render ") + CodedvoVersion());
   key.Add(plan.scene);

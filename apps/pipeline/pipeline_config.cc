@@ -27,6 +27,18 @@ PipelineConfig PipelineConfig::ForProfile(const std::string& profile) {
   return c;
 }
 
+renderer::HandheldOptions PipelineConfig::Handheld(bool train) const {
+  renderer::HandheldOptions h;
+  h.seed = static_cast<uint64_t>(train && train_view_seed >= 0 ? train_view_seed : seed);
+  if (!train) return h;
+  h.height_min_m = train_view_height_m[0];
+  h.height_max_m = train_view_height_m[1];
+  h.pitch_min_deg = train_view_pitch_min_deg;
+  h.target_min_m = train_view_target_min_m;
+  h.clearance_m = train_view_clearance_m;
+  return h;
+}
+
 void PipelineConfig::Check() const {
   Ensure(!train_scenes.empty(), "bench: scenes.train must name at least one scene");
   Ensure(!test_scenes.empty(), "bench: scenes.test must name at least one scene");
@@ -36,6 +48,12 @@ void PipelineConfig::Check() const {
          "bench: render.train_frames and render.test_frames must be >= 1");
   Ensure(spp >= 1 && spp <= 65536, "bench: render.spp must be in [1, 65536]");
   Ensure(seed >= 0, "bench: seed must be >= 0");
+  Ensure(train_view_seed >= -1, "bench: render.train_views.trajectory_seed must be >= -1");
+  try {
+    Handheld(true).Check();
+  } catch (const Error& e) {
+    throw Error(std::string("bench: render.train_views: ") + e.what());
+  }
   Ensure(model == "layered" || model == "linear", "bench: code.model must be layered or linear");
   Ensure(std::isfinite(pixel_pitch_ratio) && pixel_pitch_ratio >= 1.0,
          "bench: code.pixel_pitch_ratio must be a number >= 1");
@@ -62,6 +80,16 @@ OptionTable<PipelineConfig> PipelineConfig::Table() {
   t.Add("render.test_frames", &C::test_frames, "Frames of each test sequence");
   t.Add("render.spp", &C::spp, "Samples per pixel");
   t.Add("render.denoise", &C::denoise, "Denoise the renderings");
+  t.Add("render.train_views.height_m", &C::train_view_height_m,
+        "Training views: lowest and highest camera height above the floor, metres");
+  t.Add("render.train_views.pitch_min_deg", &C::train_view_pitch_min_deg,
+        "Training views: lowest camera pitch, degrees (negative looks down, >= -60)");
+  t.Add("render.train_views.target_min_m", &C::train_view_target_min_m,
+        "Training views: nearest look-at target, metres");
+  t.Add("render.train_views.clearance_m", &C::train_view_clearance_m,
+        "Training views: distance kept from geometry, metres");
+  t.Add("render.train_views.trajectory_seed", &C::train_view_seed,
+        "Training views: seed of the path (-1: seed)");
   t.Add("seed", &C::seed, "Seed of scenes, trajectories, samples and nets");
   t.Add("code.bank", &C::bank, "PSF bank file (empty: the published CodedVO bank)");
   t.Add("code.model", &C::model, "Coding model: layered or linear");

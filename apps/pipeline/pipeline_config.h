@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/option_table.h"
+#include "renderer/handheld_trajectory.h"
 
 namespace codedvo::apps {
 
@@ -25,6 +26,16 @@ struct PipelineConfig {
   int spp = 8;             // Samples per pixel (denoised: the renderer bench's advice).
   bool denoise = true;     // Denoise the renderings (renderer/denoiser.h).
   int seed = 1;            // Seed of the scenes, trajectories, samples and nets.
+  // The training sequences' builtin:handheld views (the test sequences keep its defaults):
+  // camera heights above the floor, the lowest pitch, the nearest look-at target, the distance
+  // kept from geometry, and the path's seed (-1: seed). Lower, steeper views at nearer targets
+  // bring the training depths down to the near layers, where the bank's PSFs change fastest.
+  std::array<double, 2> train_view_height_m = {renderer::HandheldOptions().height_min_m,
+                                               renderer::HandheldOptions().height_max_m};
+  double train_view_pitch_min_deg = renderer::HandheldOptions().pitch_min_deg;
+  double train_view_target_min_m = renderer::HandheldOptions().target_min_m;
+  double train_view_clearance_m = renderer::HandheldOptions().clearance_m;
+  int train_view_seed = -1;
   // Code (optics/coded_image.h): the bank and model every sequence is coded with.
   std::string bank;               // PSF bank (.npy or .exr); empty: the published CodedVO bank.
   std::string model = "layered";  // Coding model: layered (the paper's) or linear.
@@ -51,6 +62,8 @@ struct PipelineConfig {
 
   // The profile's defaults: "quick" or "paper". Throws naming the profile otherwise.
   static PipelineConfig ForProfile(const std::string& profile);
+  // The builtin:handheld options of the training (train true) or test sequences.
+  renderer::HandheldOptions Handheld(bool train) const;
   // Throws codedvo::Error naming the first field that is wrong.
   void Check() const;
   // Every field: JSON keys ("scenes.train", "render.width", ...), help and defaults.

@@ -157,6 +157,21 @@ TEST(PipelineConfig, ProfilesAndStrictKeys) {
   EXPECT_NE(ConfigError(R"({"code": {"pixel_pitch_ratio": 0.5}})").find("code.pixel_pitch_ratio"),
             std::string::npos);
   EXPECT_EQ(ConfigError(R"({"code": {"pixel_pitch_ratio": 2}})"), "no error");
+  EXPECT_NE(ConfigError(R"({"render": {"train_views": {"pitch_min_deg": -80}}})")
+                .find("render.train_views: trajectory: need -60 <= pitch_min_deg"),
+            std::string::npos);
+  EXPECT_NE(ConfigError(R"({"render": {"train_views": {"height_m": [1.5, 1.0]}}})")
+                .find("render.train_views"),
+            std::string::npos);
+  // The test sequences keep builtin:handheld's defaults; the training ones take the views.
+  PipelineConfig views;
+  views.seed = 4;
+  views.train_view_target_min_m = 0.5;
+  views.train_view_seed = 3;
+  EXPECT_EQ(views.Handheld(true).target_min_m, 0.5);
+  EXPECT_EQ(views.Handheld(true).seed, 3u);
+  EXPECT_EQ(views.Handheld(false).target_min_m, renderer::HandheldOptions().target_min_m);
+  EXPECT_EQ(views.Handheld(false).seed, 4u);
 }
 
 // bench/paper.json is the paper profile, key for key (the README points users to it).
@@ -206,6 +221,11 @@ TEST(Pipeline, RendersAndCodesThenSkipsEverythingUnchanged) {
   run.config.spp = 4;
   for (const StageResult& s : RunQuietly(run))
     EXPECT_FALSE(s.skipped) << s.name;
+  // New training views render the training sequence again, not the test one.
+  run.config.train_view_target_min_m = 1.0;
+  const std::vector<StageResult> views = RunQuietly(run);
+  EXPECT_FALSE(views[0].skipped);
+  EXPECT_TRUE(views[1].skipped) << views[1].name;
   // A new model codes again without rendering again.
   run.config.model = "linear";
   const std::vector<StageResult> linear = RunQuietly(run);
