@@ -24,6 +24,12 @@ PipelineConfig PipelineConfig::ForProfile(const std::string& profile) {
   c.random_crop = false;
   c.learning_rate = 1e-4;
   c.trials = 5;
+  const renderer::HandheldOptions handheld;  // UMD-CodedVO-style views for training too.
+  c.train_view_height_m = {handheld.height_min_m, handheld.height_max_m};
+  c.train_view_pitch_min_deg = handheld.pitch_min_deg;
+  c.train_view_target_min_m = handheld.target_min_m;
+  c.train_view_clearance_m = handheld.clearance_m;
+  c.train_view_seed = -1;
   return c;
 }
 

@@ -29,13 +29,15 @@ struct PipelineConfig {
   // The training sequences' builtin:handheld views (the test sequences keep its defaults):
   // camera heights above the floor, the lowest pitch, the nearest look-at target, the distance
   // kept from geometry, and the path's seed (-1: seed). Lower, steeper views at nearer targets
-  // bring the training depths down to the near layers, where the bank's PSFs change fastest.
-  std::array<double, 2> train_view_height_m = {renderer::HandheldOptions().height_min_m,
-                                               renderer::HandheldOptions().height_max_m};
-  double train_view_pitch_min_deg = renderer::HandheldOptions().pitch_min_deg;
-  double train_view_target_min_m = renderer::HandheldOptions().target_min_m;
-  double train_view_clearance_m = renderer::HandheldOptions().clearance_m;
-  int train_view_seed = -1;
+  // bring the training depths down to the near layers, where the bank's PSFs change fastest:
+  // with these, 27 % of the training room's pixels lie under 1.5 m (3 % with builtin:handheld's
+  // defaults, which the paper profile keeps; path seed 1 gives 9 %). README: the quick nets
+  // then differ by more than their seed noise.
+  std::array<double, 2> train_view_height_m = {0.5, 1.6};
+  double train_view_pitch_min_deg = -60.0;
+  double train_view_target_min_m = 0.5;
+  double train_view_clearance_m = 0.2;
+  int train_view_seed = 3;
   // Code (optics/coded_image.h): the bank and model every sequence is coded with.
   std::string bank;               // PSF bank (.npy or .exr); empty: the published CodedVO bank.
   std::string model = "layered";  // Coding model: layered (the paper's) or linear.

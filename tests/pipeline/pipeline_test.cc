@@ -145,6 +145,12 @@ TEST(PipelineConfig, ProfilesAndStrictKeys) {
   const PipelineConfig quick = PipelineConfig::ForProfile("quick");
   EXPECT_EQ(quick.crop, (std::array<int, 2>{64, 64}));
   EXPECT_TRUE(quick.random_crop);
+  // Quick trains on near views; paper on builtin:handheld's, as its test sequences.
+  EXPECT_EQ(quick.Handheld(true).target_min_m, 0.5);
+  EXPECT_EQ(quick.Handheld(true).seed, 3u);
+  EXPECT_EQ(paper.Handheld(true).target_min_m, renderer::HandheldOptions().target_min_m);
+  EXPECT_EQ(paper.Handheld(true).pitch_min_deg, renderer::HandheldOptions().pitch_min_deg);
+  EXPECT_EQ(paper.Handheld(true).seed, 1u);
   EXPECT_THROW(PipelineConfig::ForProfile("fast"), std::exception);
   EXPECT_EQ(ConfigError(R"({"render": {"width": 320}})"), "no error");
   EXPECT_NE(ConfigError(R"({"render": {"widht": 320}})").find("render.widht"), std::string::npos);
