@@ -89,7 +89,7 @@ StageResult RenderStage(const PipelineRun& run, const SequencePlan& plan,
       scenes::LoadSceneSource(plan.scene, {static_cast<uint64_t>(run.config.seed), 1.0});
   const renderer::RenderOptions options = RunRenderOptions(run, scene, bank);
   const renderer::PinholeCamera camera = RunCamera(run.config, bank);
-  const renderer::HandheldOptions handheld = run.config.Handheld(plan.name.rfind("train_", 0) == 0);
+  const renderer::HandheldOptions handheld = run.config.Handheld(plan.Training());
   ContentHash key;
   key.Add(std::string("render ") + CodedvoVersion());
   key.Add(plan.scene);
@@ -339,7 +339,7 @@ class Runner {
           "bench: --shard runs the frame-parallel stages only: give --until render, code "
           "or predict (then run the rest without --shard)");
     for (const SequencePlan& p : PlanSequences(run_))
-      (p.name.rfind("train_", 0) == 0 ? train_ : test_).push_back(p);
+      (p.Training() ? train_ : test_).push_back(p);
     optics::BankSource source;
     source.bank = BankPath(run_).string();
     source.pixel_pitch_ratio = run_.config.pixel_pitch_ratio;

@@ -62,6 +62,8 @@ struct SequencePlan {
   std::filesystem::path dataset;  // --dataset: the ICL-NUIM sequence itself (only read), or empty.
   // The stage whose key stands for the sequence's images: render/<name> or link/<name>.
   std::string OriginStage() const { return (dataset.empty() ? "render/" : "link/") + name; }
+  // Whether the nets train on it (a training scene's sequence).
+  bool Training() const { return name.rfind("train_", 0) == 0; }
 };
 
 // The run's sequences: train then test scenes (or --dataset's sequences), named after the

@@ -31,8 +31,8 @@ struct PipelineConfig {
   // kept from geometry, and the path's seed (-1: seed). Lower, steeper views at nearer targets
   // bring the training depths down to the near layers, where the bank's PSFs change fastest:
   // with these, 27 % of the training room's pixels lie under 1.5 m (3 % with builtin:handheld's
-  // defaults, which the paper profile keeps; path seed 1 gives 9 %). README: the quick nets
-  // then differ by more than their seed noise.
+  // defaults, which the paper profile keeps; path seed 1 gives 9 %). README: with them both
+  // depth claims held in 3 of 3 net seeds, by about one seed std.
   std::array<double, 2> train_view_height_m = {0.5, 1.6};
   double train_view_pitch_min_deg = -60.0;
   double train_view_target_min_m = 0.5;
