@@ -23,6 +23,7 @@ PipelineConfig PipelineConfig::ForProfile(const std::string& profile) {
   c.crop = {0, 0};
   c.random_crop = false;
   c.learning_rate = 1e-4;
+  c.lr_schedule = "constant";
   c.trials = 5;
   const renderer::HandheldOptions handheld;  // UMD-CodedVO-style views for training too.
   c.train_view_height_m = {handheld.height_min_m, handheld.height_max_m};
@@ -71,6 +72,8 @@ void PipelineConfig::Check() const {
          "render.width x render.height");
   Ensure(!random_crop || crop[0] > 0, "bench: train.random_crop needs a train.crop size");
   Ensure(learning_rate > 0.0, "bench: train.learning_rate must be positive");
+  Ensure(lr_schedule == "constant" || lr_schedule == "cosine",
+         "bench: train.lr_schedule must be constant or cosine, got '" + lr_schedule + "'");
   Ensure(net_seed >= -1, "bench: train.seed must be >= 0 (or -1: the run's seed)");
   Ensure(trials >= 1, "bench: track.trials must be >= 1");
 }
@@ -108,6 +111,8 @@ OptionTable<PipelineConfig> PipelineConfig::Table() {
   t.Add("train.random_crop", &C::random_crop,
         "Crop at a random place per sample and epoch (false: the centre)");
   t.Add("train.learning_rate", &C::learning_rate, "Adam's learning rate");
+  t.Add("train.lr_schedule", &C::lr_schedule,
+        "Learning rate over the epochs: constant, or cosine towards 0");
   t.Add("train.seed", &C::net_seed,
         "Seed of the nets' weights and sample order (-1: seed); varies the nets alone");
   t.Add("track.trials", &C::trials, "Odometry trials per sequence and method (median reported)");

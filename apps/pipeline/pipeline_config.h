@@ -55,7 +55,11 @@ struct PipelineConfig {
   std::array<int, 2> crop = {64, 64};
   bool random_crop = true;
   double learning_rate = 1e-3;  // Adam's step size (the paper's 1e-4 is for 80 epochs).
-  int net_seed = -1;            // Initial weights and sample order; -1: seed (one seed for all).
+  // Adam's step size over the epochs (evaluator/depthnet/training_run.h): "cosine" decays it
+  // towards 0, so that the few epochs' nets settle instead of ending wherever the last steps of
+  // a large step size left them; "constant" is the paper's.
+  std::string lr_schedule = "cosine";
+  int net_seed = -1;  // Initial weights and sample order; -1: seed (one seed for all).
   // Track (odometry/): trials per sequence and method; the median is reported.
   int trials = 3;
   // The ORB-SLAM2 peer's build (Table III's check column): "auto" uses the one `make bench`

@@ -52,6 +52,9 @@ class DepthNet {
   // batch's loss (depth_losses.h, one divisor for the batch's valid pixels pooled). Throws naming
   // the sizes when samples differ.
   virtual double TrainStep(const std::vector<const NetSample*>& batch) = 0;
+  // Adam's step size for the steps that follow (the training loop's schedule sets it per
+  // epoch); learning_rate > 0.
+  virtual void SetLearningRate(double learning_rate) = 0;
   // Metric depth (H x W x 1) of each input (any size; the net pads to multiples of 16 and crops
   // back), in eval mode, without autograd, with BatchNorm folded into the convolutions. Inputs
   // of one size are run as one batch.

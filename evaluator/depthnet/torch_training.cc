@@ -138,6 +138,11 @@ double TorchDepthNet::TrainStep(const std::vector<const NetSample*>& batch) {
   return loss.item<double>();
 }
 
+void TorchDepthNet::SetLearningRate(double learning_rate) {
+  for (torch::optim::OptimizerParamGroup& group : optimiser_.param_groups())
+    static_cast<torch::optim::AdamOptions&>(group.options()).lr(learning_rate);
+}
+
 std::vector<Image> TorchDepthNet::Predict(const std::vector<Image>& inputs) {
   c10::InferenceMode inference;
   if (!folded_) folded_.emplace(*net_);

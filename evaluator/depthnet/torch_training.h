@@ -32,6 +32,7 @@ class TorchDepthNet final : public DepthNet {
   // spec.Check().
   explicit TorchDepthNet(const DepthNetSpec& spec);
   double TrainStep(const std::vector<const NetSample*>& batch) override;
+  void SetLearningRate(double learning_rate) override;
   std::vector<Image> Predict(const std::vector<Image>& inputs) override;
   void Save(const std::filesystem::path& file, const nlohmann::json& info,
             bool with_optimiser) override;

@@ -203,6 +203,7 @@ TrainingRunSummary TrainEpochs(Run& run, DepthScorer* scorer, const TrainingHook
     const std::vector<CropPlace> places =
         o.random_crop ? CropPlan(samples.size(), o.net.seed, epoch)
                       : std::vector<CropPlace>(samples.size());  // Every one at the centre.
+    run.net->SetLearningRate(EpochLearningRate(o, epoch));
     double total = 0.0;
     for (int b = 0; b < batches; ++b) {
       const auto batch_start = std::chrono::steady_clock::now();
@@ -287,7 +288,18 @@ OptionTable<TrainingOptions> TrainingOptions::Table() {
   t.Add("size", &O::size, "Crop width and height, pixels (0 0: the data's size)");
   t.Add("random_crop", &O::random_crop,
         "Crop each sample at a random place per epoch (augmentation); false: the centre");
+  t.AddEnum(
+      "lr_schedule", [](O& o) -> LearningRateSchedule& { return o.lr_schedule; },
+      kLearningRateScheduleNames,
+      "Step size over the epochs: constant, or cosine from the learning rate towards 0");
   return t;
+}
+
+double EpochLearningRate(const TrainingOptions& options, int epoch) {
+  const double lr = options.net.learning_rate;
+  if (options.lr_schedule == LearningRateSchedule::kConstant) return lr;
+  const double pi = std::acos(-1.0);
+  return 0.5 * lr * (1.0 + std::cos(pi * epoch / options.epochs));
 }
 
 std::vector<std::pair<int, bool>> EpochPlan(size_t count, uint64_t seed, int epoch, bool flip) {
@@ -358,7 +370,9 @@ TrainingRunSummary ResumeTraining(const fs::path& run_dir, int epochs, const Dep
   LoadedDepthNet loaded = maker.load(run_dir / kRunLastModel);
   if (!loaded.had_optimiser)
     ThrowFileError(run_dir / kRunLastModel, "holds no optimiser state, so it cannot be resumed");
-  json saved_options = loaded.info.value("options", json::object());
+  // Options added since the model was saved take their defaults (the behaviour it had).
+  json saved_options = TrainingOptions::Table().ToJson(TrainingOptions());
+  saved_options.merge_patch(loaded.info.value("options", json::object()));
   json config_options = TrainingOptions::Table().ToJson(run.options);
   saved_options.erase("epochs");
   config_options.erase("epochs");

@@ -11,6 +11,9 @@
 // Epoch e visits the samples in an order and with left-right flips drawn from (seed, e) alone,
 // so a resumed run repeats the epochs an uninterrupted one would have run, and the files hold
 // no timings (they are the same bytes for the same inputs, seed and thread count).
+// Adam's step size in epoch e (0-based) of E: the net's learning_rate lr0 throughout (constant,
+// the released code's), or the cosine schedule of Loshchilov & Hutter, "SGDR", ICLR 2017,
+// Eq. 5 with one cycle and eta_min 0, taken per epoch: lr0 (1 + cos(pi e / E)) / 2.
 #pragma once
 
 #include <array>
@@ -29,6 +32,12 @@
 
 namespace codedvo::depthnet {
 
+// How Adam's step size changes over the epochs (above).
+enum class LearningRateSchedule { kConstant, kCosine };
+
+inline constexpr EnumEntry<LearningRateSchedule> kLearningRateScheduleNames[] = {
+    {LearningRateSchedule::kConstant, "constant"}, {LearningRateSchedule::kCosine, "cosine"}};
+
 struct TrainingOptions {
   DepthNetSpec net;                     // The U-Net, the loss, Adam's step size, the seed.
   InputKind input = InputKind::kCoded;  // coded (Codedphasecam-*) or aif (rgb/) input.
@@ -41,6 +50,9 @@ struct TrainingOptions {
   // and epoch (augmentation: more distinct samples per frame, and a net that must read local
   // cues such as the coded blur), while validation scores whole frames.
   bool random_crop = false;
+  // Adam's step size over the epochs: constant (the paper's) or cosine, from net.learning_rate
+  // down towards 0 (the weights settle, so nets from different seeds differ less).
+  LearningRateSchedule lr_schedule = LearningRateSchedule::kConstant;
   // Throws naming the field unless batch >= 1, epochs >= 1, size is 0 0 or two sides >= 16,
   // random_crop has a size, coded_folder is empty or a Codedphasecam-<D><Model> name, and as
   // net does.
@@ -123,6 +135,9 @@ TrainingRunSummary StartTraining(const TrainingOptions& options,
 TrainingRunSummary ResumeTraining(const std::filesystem::path& run_dir, int epochs,
                                   const DepthNetMaker& maker, DepthScorer* scorer,
                                   const TrainingHooks& hooks);
+
+// Adam's step size in epoch (0-based) of options.epochs under options.lr_schedule (above).
+double EpochLearningRate(const TrainingOptions& options, int epoch);
 
 // The order of count samples in epoch (0-based) and each one's flip, from the seed alone.
 std::vector<std::pair<int, bool>> EpochPlan(size_t count, uint64_t seed, int epoch, bool flip);

@@ -191,5 +191,30 @@ TEST(TorchTraining, FoldedBatchNormPredictsAsTheModuleInEvalMode) {
   EXPECT_GT(max_value, 1e-3);
 }
 
+TEST(TorchTraining, SetLearningRateSetsAdamsStepSize) {
+  torch::set_num_threads(1);
+  DepthNetSpec spec;
+  spec.unet.width = 4;
+  spec.learning_rate = 1e-2;
+  TorchDepthNet net(spec);
+  std::vector<torch::Tensor> before;
+  for (const torch::Tensor& p : net.net()->parameters())
+    before.push_back(p.detach().clone());
+  NetSample sample{Image(32, 32, 3), Image(32, 32, 1, 2.0f)};
+  for (size_t i = 0; i < sample.input.pixels.size(); ++i)
+    sample.input.pixels[i] = static_cast<float>((i * 37) % 101) / 100.0f;
+  net.SetLearningRate(1e-5);
+  net.TrainStep({&sample});
+  // Adam's first step moves each weight by lr g / (|g| + eps): at most lr, and lr where the
+  // gradient is far above eps, so the largest move is the rate set, not the spec's 1e-2 (up to
+  // float rounding of the weights).
+  double largest = 0;
+  const std::vector<torch::Tensor> after = net.net()->parameters();
+  for (size_t i = 0; i < after.size(); ++i)
+    largest = std::max(largest, (after[i] - before[i]).abs().max().item<double>());
+  EXPECT_LE(largest, 1.01e-5);
+  EXPECT_GE(largest, 0.99e-5);
+}
+
 }  // namespace
 }  // namespace codedvo::depthnet

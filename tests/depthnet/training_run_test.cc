@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <memory>
 #include <set>
 
 #include "core/atomic_file.h"
@@ -33,6 +35,7 @@ class ConstantNet final : public DepthNet {
   double value = 0.0;
   int steps = 0;
   std::vector<int> batch_sizes;
+  std::shared_ptr<std::vector<double>> learning_rates;  // If set, each SetLearningRate call's.
 
   double TrainStep(const std::vector<const NetSample*>& batch) override {
     double sum = 0, error = 0;
@@ -44,6 +47,9 @@ class ConstantNet final : public DepthNet {
     ++steps;
     batch_sizes.push_back(static_cast<int>(batch.size()));
     return error / count;
+  }
+  void SetLearningRate(double learning_rate) override {
+    if (learning_rates) learning_rates->push_back(learning_rate);
   }
   std::vector<Image> Predict(const std::vector<Image>& inputs) override {
     std::vector<Image> out;
@@ -295,6 +301,79 @@ TEST(TrainingRun, AResumedRunWritesWhatAnUninterruptedOneDoes) {
         << file;
   // Without validation every epoch is the best so far.
   EXPECT_TRUE(s.log[3].best);
+}
+
+TEST(TrainingRun, TheCosineScheduleFallsFromTheLearningRateTowardsZero) {
+  TrainingOptions o = Options(4);
+  o.net.learning_rate = 0.01;
+  for (int e = 0; e < 4; ++e)
+    EXPECT_EQ(EpochLearningRate(o, e), 0.01) << e;  // constant, the default.
+  o.lr_schedule = LearningRateSchedule::kCosine;
+  // lr0 (1 + cos(pi e / 4)) / 2: 1, (2 + sqrt 2) / 4, 1/2, (2 - sqrt 2) / 4 of lr0.
+  EXPECT_DOUBLE_EQ(EpochLearningRate(o, 0), 0.01);
+  EXPECT_DOUBLE_EQ(EpochLearningRate(o, 1), 0.01 * (2 + std::sqrt(2.0)) / 4);
+  EXPECT_DOUBLE_EQ(EpochLearningRate(o, 2), 0.005);
+  EXPECT_DOUBLE_EQ(EpochLearningRate(o, 3), 0.01 * (2 - std::sqrt(2.0)) / 4);
+  EXPECT_EQ(TrainingOptions::Table().ToJson(o)["lr_schedule"], "cosine");
+  TrainingOptions read;
+  TrainingOptions::Table().ReadJson({{"lr_schedule", "cosine"}}, "t.json", &read);
+  EXPECT_EQ(read.lr_schedule, LearningRateSchedule::kCosine);
+  EXPECT_NE(ErrorOf([&] {
+              TrainingOptions::Table().ReadJson({{"lr_schedule", "step"}}, "t.json", &read);
+            }).find("'step' is not one of constant, cosine"),
+            std::string::npos);
+}
+
+TEST(TrainingRun, EachEpochTrainsAtItsScheduledRateAlsoWhenResumed) {
+  testing::TempDir dir;
+  WriteSequence(dir.path() / "train", 3);
+  auto rates = std::make_shared<std::vector<double>>();
+  DepthNetMaker maker = ConstantMaker();
+  const auto load = maker.load;
+  maker.create = [rates](const DepthNetSpec&) {
+    auto net = std::make_unique<ConstantNet>();
+    net->learning_rates = rates;
+    return net;
+  };
+  maker.load = [rates, load](const fs::path& file) {
+    LoadedDepthNet loaded = load(file);
+    static_cast<ConstantNet&>(*loaded.net).learning_rates = rates;
+    return loaded;
+  };
+  TrainingOptions o = Options(4);
+  o.net.learning_rate = 0.01;
+  o.lr_schedule = LearningRateSchedule::kCosine;
+  StartTraining(o, {dir.path() / "train"}, {}, dir.path() / "run", maker, nullptr, {});
+  ASSERT_EQ(rates->size(), 4u);  // Once per epoch, before its steps.
+  for (int e = 0; e < 4; ++e)
+    EXPECT_EQ((*rates)[e], EpochLearningRate(o, e)) << e;
+  // Resumed at epoch 3 of 6: the schedule of 6 epochs from there on.
+  rates->clear();
+  o.epochs = 6;
+  ResumeTraining(dir.path() / "run", 6, maker, nullptr, {});
+  EXPECT_EQ(*rates, (std::vector<double>{EpochLearningRate(o, 4), EpochLearningRate(o, 5)}));
+}
+
+TEST(TrainingRun, AModelSavedBeforeAnOptionExistedResumesWithItsDefault) {
+  testing::TempDir dir;
+  WriteSequence(dir.path() / "train", 2);
+  const fs::path run = dir.path() / "run";
+  StartTraining(Options(1), {dir.path() / "train"}, {}, run, ConstantMaker(), nullptr, {});
+  // As written before lr_schedule was an option: neither file names it.
+  nlohmann::json last = ReadJsonFile((run / "last.pt").string());
+  nlohmann::json config = ReadJsonFile((run / "config.json").string());
+  ASSERT_EQ(last["info"]["options"].erase("lr_schedule"), 1u);
+  ASSERT_EQ(config["options"].erase("lr_schedule"), 1u);
+  WriteTextFileAtomically(run / "last.pt", last.dump());
+  WriteTextFileAtomically(run / "config.json", config.dump());
+  EXPECT_EQ(ResumeTraining(run, 2, ConstantMaker(), nullptr, {}).log.size(), 2u);
+  // Another value than the model's is still refused.
+  config["options"]["lr_schedule"] = "cosine";
+  WriteTextFileAtomically(run / "config.json", config.dump());
+  EXPECT_NE(ErrorOf([&] {
+              ResumeTraining(run, 3, ConstantMaker(), nullptr, {});
+            }).find("was trained with other options than"),
+            std::string::npos);
 }
 
 TEST(TrainingRun, BadInputIsFoundBeforeTheFirstStep) {

@@ -142,9 +142,11 @@ TEST(PipelineConfig, ProfilesAndStrictKeys) {
   EXPECT_EQ(paper.trials, 5);
   EXPECT_EQ(paper.crop, (std::array<int, 2>{0, 0}));  // Whole frames.
   EXPECT_FALSE(paper.random_crop);
+  EXPECT_EQ(paper.lr_schedule, "constant");
   const PipelineConfig quick = PipelineConfig::ForProfile("quick");
   EXPECT_EQ(quick.crop, (std::array<int, 2>{64, 64}));
   EXPECT_TRUE(quick.random_crop);
+  EXPECT_EQ(quick.lr_schedule, "cosine");
   // Quick trains on near views; paper on builtin:handheld's, as its test sequences.
   EXPECT_EQ(quick.Handheld(true).target_min_m, 0.5);
   EXPECT_EQ(quick.Handheld(true).seed, 3u);
@@ -163,6 +165,8 @@ TEST(PipelineConfig, ProfilesAndStrictKeys) {
   EXPECT_NE(ConfigError(R"({"code": {"pixel_pitch_ratio": 0.5}})").find("code.pixel_pitch_ratio"),
             std::string::npos);
   EXPECT_EQ(ConfigError(R"({"code": {"pixel_pitch_ratio": 2}})"), "no error");
+  EXPECT_NE(ConfigError(R"({"train": {"lr_schedule": "step"}})").find("train.lr_schedule"),
+            std::string::npos);
   EXPECT_NE(ConfigError(R"({"render": {"train_views": {"pitch_min_deg": -80}}})")
                 .find("render.train_views: trajectory: need -60 <= pitch_min_deg"),
             std::string::npos);
@@ -314,6 +318,9 @@ TEST(Pipeline, EveryStageFillsEveryTableCellAndARerunSkipsThemAll) {
         "sequences/test_diningroom/trajectories/coded_ldw_trial2.txt",
         "sequences/test_diningroom/pred_depth_coded_l1/000005.exr", "nets/coded_ldw/best.pt"})
     EXPECT_TRUE(fs::exists(dir.path() / f)) << f;
+  // The nets train under the profile's schedule (the quick one's cosine).
+  EXPECT_EQ(ReadJsonFile(dir.path() / "nets/coded_ldw/config.json")["options"]["lr_schedule"],
+            "cosine");
   for (const StageResult& s : RunQuietly(run))
     EXPECT_TRUE(s.skipped) << s.name;
   EXPECT_EQ(ReadTextFile(dir.path() / "tables.md"), tables);
