@@ -74,6 +74,8 @@ void PipelineConfig::Check() const {
   Ensure(learning_rate > 0.0, "bench: train.learning_rate must be positive");
   Ensure(lr_schedule == "constant" || lr_schedule == "cosine",
          "bench: train.lr_schedule must be constant or cosine, got '" + lr_schedule + "'");
+  Ensure(std::isfinite(photometric_jitter) && photometric_jitter >= 0 && photometric_jitter < 1,
+         "bench: train.photometric_jitter must be in [0, 1)");
   Ensure(net_seed >= -1, "bench: train.seed must be >= 0 (or -1: the run's seed)");
   Ensure(trials >= 1, "bench: track.trials must be >= 1");
 }
@@ -113,6 +115,8 @@ OptionTable<PipelineConfig> PipelineConfig::Table() {
   t.Add("train.learning_rate", &C::learning_rate, "Adam's learning rate");
   t.Add("train.lr_schedule", &C::lr_schedule,
         "Learning rate over the epochs: constant, or cosine towards 0");
+  t.Add("train.photometric_jitter", &C::photometric_jitter,
+        "Per-channel input gains in [1 - jitter, 1 + jitter] per sample and epoch (0: none)");
   t.Add("train.seed", &C::net_seed,
         "Seed of the nets' weights and sample order (-1: seed); varies the nets alone");
   t.Add("track.trials", &C::trials, "Odometry trials per sequence and method (median reported)");

@@ -59,6 +59,9 @@ struct PipelineConfig {
   // towards 0, so that the few epochs' nets settle instead of ending wherever the last steps of
   // a large step size left them; "constant" is the paper's.
   std::string lr_schedule = "cosine";
+  // Photometric augmentation (evaluator/depthnet/training_run.h): per-channel gains in
+  // [1 - jitter, 1 + jitter] per sample and epoch; 0: none (the paper's).
+  double photometric_jitter = 0.0;
   int net_seed = -1;  // Initial weights and sample order; -1: seed (one seed for all).
   // Track (odometry/): trials per sequence and method; the median is reported.
   int trials = 3;

@@ -204,6 +204,10 @@ TrainingRunSummary TrainEpochs(Run& run, DepthScorer* scorer, const TrainingHook
         o.random_crop ? CropPlan(samples.size(), o.net.seed, epoch)
                       : std::vector<CropPlace>(samples.size());  // Every one at the centre.
     run.net->SetLearningRate(EpochLearningRate(o, epoch));
+    const std::vector<std::vector<float>> gains =
+        o.photometric_jitter > 0 ? GainPlan(samples.size(), o.net.unet.input_channels,
+                                            o.photometric_jitter, o.net.seed, epoch)
+                                 : std::vector<std::vector<float>>();
     double total = 0.0;
     for (int b = 0; b < batches; ++b) {
       const auto batch_start = std::chrono::steady_clock::now();
@@ -215,6 +219,7 @@ TrainingRunSummary TrainEpochs(Run& run, DepthScorer* scorer, const TrainingHook
           FlipLeftRight(&batch.back().input);
           FlipLeftRight(&batch.back().depth_m);
         }
+        if (!gains.empty()) ApplyGains(gains[i], &batch.back().input);
       }
       std::vector<const NetSample*> pointers;
       for (const NetSample& s : batch)
@@ -270,6 +275,9 @@ void TrainingOptions::Check() const {
              SizeText(size[0], size[1]));
   Ensure(!random_crop || !no_crop,
          "training options: random_crop needs a crop size (size, --size WxH)");
+  Ensure(std::isfinite(photometric_jitter) && photometric_jitter >= 0 && photometric_jitter < 1,
+         "training options: photometric_jitter must be in [0, 1), got " +
+             NumberText(photometric_jitter));
 }
 
 OptionTable<TrainingOptions> TrainingOptions::Table() {
@@ -288,6 +296,9 @@ OptionTable<TrainingOptions> TrainingOptions::Table() {
   t.Add("size", &O::size, "Crop width and height, pixels (0 0: the data's size)");
   t.Add("random_crop", &O::random_crop,
         "Crop each sample at a random place per epoch (augmentation); false: the centre");
+  t.Add("photometric_jitter", &O::photometric_jitter,
+        "Scale each input channel by a gain in [1 - jitter, 1 + jitter] per sample and epoch "
+        "(augmentation; 0: none)");
   t.AddEnum(
       "lr_schedule", [](O& o) -> LearningRateSchedule& { return o.lr_schedule; },
       kLearningRateScheduleNames,
@@ -323,6 +334,29 @@ std::vector<CropPlace> CropPlan(size_t count, uint64_t seed, int epoch) {
     p.top = static_cast<double>(rng() >> 11) / static_cast<double>(1ull << 53);
   }
   return places;
+}
+
+std::vector<std::vector<float>> GainPlan(size_t count, int channels, double jitter, uint64_t seed,
+                                         int epoch) {
+  // A third stream: the seed mixed with a third odd constant.
+  std::mt19937_64 rng(seed * 0x8CB92BA72F3D8DD7ull + static_cast<uint64_t>(epoch) + 1);
+  std::vector<std::vector<float>> gains(count, std::vector<float>(channels));
+  for (std::vector<float>& sample : gains)
+    for (float& g : sample) {
+      const double u = static_cast<double>(rng() >> 11) / static_cast<double>(1ull << 53);
+      g = static_cast<float>(1.0 + jitter * (2.0 * u - 1.0));
+    }
+  return gains;
+}
+
+void ApplyGains(const std::vector<float>& gains, Image* image) {
+  Ensure(static_cast<int>(gains.size()) == image->channels,
+         "photometric gains: " + std::to_string(gains.size()) + " gains for an image of " +
+             std::to_string(image->channels) + " channels");
+  for (size_t i = 0; i < image->pixels.size(); ++i) {
+    float& v = image->pixels[i];
+    v = std::clamp(v * gains[i % gains.size()], 0.0f, 1.0f);
+  }
 }
 
 TrainingRunSummary StartTraining(const TrainingOptions& options, const std::vector<fs::path>& data,

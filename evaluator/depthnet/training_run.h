@@ -53,9 +53,14 @@ struct TrainingOptions {
   // Adam's step size over the epochs: constant (the paper's) or cosine, from net.learning_rate
   // down towards 0 (the weights settle, so nets from different seeds differ less).
   LearningRateSchedule lr_schedule = LearningRateSchedule::kConstant;
-  // Throws naming the field unless batch >= 1, epochs >= 1, size is 0 0 or two sides >= 16,
-  // random_crop has a size, coded_folder is empty or a Codedphasecam-<D><Model> name, and as
-  // net does.
+  // Photometric augmentation: each channel of each training input is scaled by its own gain,
+  // drawn uniformly from [1 - jitter, 1 + jitter] per sample and epoch, then clipped to [0, 1]
+  // (brightness and white balance change; a coded image's blur, which carries the depth, does
+  // not). 0: none (the paper's). In [0, 1).
+  double photometric_jitter = 0.0;
+  // Throws naming the field unless batch >= 1, epochs >= 1, 0 <= photometric_jitter < 1, size is 0
+  // 0 or two sides >= 16, random_crop has a size, coded_folder is empty or a
+  // Codedphasecam-<D><Model> name, and as net does.
   void Check() const;
   // Every field, one line each: JSON keys (net's under "net."), help and flags.
   static OptionTable<TrainingOptions> Table();
@@ -146,5 +151,14 @@ std::vector<std::pair<int, bool>> EpochPlan(size_t count, uint64_t seed, int epo
 // EpochPlan's order, from the seed alone; a stream apart from EpochPlan's, so that turning
 // random_crop on leaves the order and the flips as they were.
 std::vector<CropPlace> CropPlan(size_t count, uint64_t seed, int epoch);
+
+// The photometric gains (TrainingOptions::photometric_jitter) of the count samples of epoch, in
+// EpochPlan's order, one per channel of channels, each in [1 - jitter, 1 + jitter], from the
+// seed alone; a stream apart from EpochPlan's and CropPlan's.
+std::vector<std::vector<float>> GainPlan(size_t count, int channels, double jitter, uint64_t seed,
+                                         int epoch);
+
+// Scales each channel c of image by gains[c] and clips to [0, 1].
+void ApplyGains(const std::vector<float>& gains, Image* image);
 
 }  // namespace codedvo::depthnet

@@ -35,11 +35,16 @@ class ConstantNet final : public DepthNet {
   double value = 0.0;
   int steps = 0;
   std::vector<int> batch_sizes;
-  std::shared_ptr<std::vector<double>> learning_rates;  // If set, each SetLearningRate call's.
+  std::shared_ptr<std::vector<double>> learning_rates;      // If set, each SetLearningRate call's.
+  std::shared_ptr<std::vector<std::vector<float>>> inputs;  // If set, each input's pixel (0, 0).
 
   double TrainStep(const std::vector<const NetSample*>& batch) override {
     double sum = 0, error = 0;
     int count = 0;
+    for (const NetSample* s : batch) {
+      if (inputs)
+        inputs->push_back({s->input.At(0, 0, 0), s->input.At(0, 0, 1), s->input.At(0, 0, 2)});
+    }
     for (const NetSample* s : batch)
       for (float d : s->depth_m.pixels)
         if (d > 0) sum += d, error += std::abs(d - value), ++count;
@@ -352,6 +357,61 @@ TEST(TrainingRun, EachEpochTrainsAtItsScheduledRateAlsoWhenResumed) {
   o.epochs = 6;
   ResumeTraining(dir.path() / "run", 6, maker, nullptr, {});
   EXPECT_EQ(*rates, (std::vector<double>{EpochLearningRate(o, 4), EpochLearningRate(o, 5)}));
+}
+
+TEST(TrainingRun, GainsComeFromTheSeedAndEpochWithinTheJitterAndClip) {
+  const auto a = GainPlan(200, 3, 0.3, 7, 2);
+  EXPECT_EQ(GainPlan(200, 3, 0.3, 7, 2), a);
+  EXPECT_NE(GainPlan(200, 3, 0.3, 7, 3), a);
+  EXPECT_NE(GainPlan(200, 3, 0.3, 8, 2), a);
+  double low = 2, high = 0;
+  for (const std::vector<float>& g : a) {
+    ASSERT_EQ(g.size(), 3u);
+    EXPECT_NE(g[0], g[1]);  // Each channel its own gain.
+    for (float v : g)
+      low = std::min(low, double(v)), high = std::max(high, double(v));
+  }
+  EXPECT_GE(low, 0.7f);
+  EXPECT_LE(high, 1.3f);
+  EXPECT_LT(low, 0.72);  // 600 draws reach both ends.
+  EXPECT_GT(high, 1.28);
+  Image image(2, 1, 3, 0.5f);
+  image.At(1, 0, 2) = 0.9f;
+  ApplyGains({0.5f, 1.0f, 1.5f}, &image);
+  EXPECT_EQ(image.pixels, (std::vector<float>{0.25f, 0.5f, 0.75f, 0.25f, 0.5f, 1.0f}));
+  EXPECT_NE(ErrorOf([&] { ApplyGains({1.0f}, &image); }).find("1 gains for an image of 3"),
+            std::string::npos);
+}
+
+TEST(TrainingRun, PhotometricJitterScalesTheInputsAloneInThePlansOrder) {
+  testing::TempDir dir;
+  WriteSequence(dir.path() / "train", 5);
+  auto inputs = std::make_shared<std::vector<std::vector<float>>>();
+  DepthNetMaker maker = ConstantMaker();
+  maker.create = [inputs](const DepthNetSpec&) {
+    auto net = std::make_unique<ConstantNet>();
+    net->inputs = inputs;
+    return net;
+  };
+  TrainingOptions o = Options(2);
+  o.photometric_jitter = 0.5;
+  StartTraining(o, {dir.path() / "train"}, {}, dir.path() / "jitter", maker, nullptr, {});
+  ASSERT_EQ(inputs->size(), 10u);
+  const float coded = 64 / 255.0f;  // WriteSequence's coded images, 0.25 as 8 bits.
+  for (int epoch = 0; epoch < 2; ++epoch) {
+    const auto gains = GainPlan(5, 3, 0.5, o.net.seed, epoch);
+    for (int i = 0; i < 5; ++i)
+      for (int c = 0; c < 3; ++c)
+        EXPECT_FLOAT_EQ((*inputs)[epoch * 5 + i][c], coded * gains[i][c]) << epoch << " " << i;
+  }
+  // The depths, the order and so the net are those of a run without jitter.
+  StartTraining(Options(2), {dir.path() / "train"}, {}, dir.path() / "plain", ConstantMaker(),
+                nullptr, {});
+  EXPECT_EQ(ReadJsonFile((dir.path() / "jitter" / "last.pt").string())["value"],
+            ReadJsonFile((dir.path() / "plain" / "last.pt").string())["value"]);
+  o.photometric_jitter = 1.0;
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("photometric_jitter must be in [0, 1), got 1"),
+            std::string::npos);
 }
 
 TEST(TrainingRun, AModelSavedBeforeAnOptionExistedResumesWithItsDefault) {

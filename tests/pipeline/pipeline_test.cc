@@ -167,6 +167,9 @@ TEST(PipelineConfig, ProfilesAndStrictKeys) {
   EXPECT_EQ(ConfigError(R"({"code": {"pixel_pitch_ratio": 2}})"), "no error");
   EXPECT_NE(ConfigError(R"({"train": {"lr_schedule": "step"}})").find("train.lr_schedule"),
             std::string::npos);
+  EXPECT_NE(
+      ConfigError(R"({"train": {"photometric_jitter": -0.1}})").find("train.photometric_jitter"),
+      std::string::npos);
   EXPECT_NE(ConfigError(R"({"render": {"train_views": {"pitch_min_deg": -80}}})")
                 .find("render.train_views: trajectory: need -60 <= pitch_min_deg"),
             std::string::npos);
