@@ -23,7 +23,6 @@ PipelineConfig PipelineConfig::ForProfile(const std::string& profile) {
   c.crop = {0, 0};
   c.random_crop = false;
   c.learning_rate = 1e-4;
-  c.lr_schedule = "constant";
   c.trials = 5;
   const renderer::HandheldOptions handheld;  // UMD-CodedVO-style views for training too.
   c.train_view_height_m = {handheld.height_min_m, handheld.height_max_m};

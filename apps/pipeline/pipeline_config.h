@@ -55,10 +55,10 @@ struct PipelineConfig {
   std::array<int, 2> crop = {64, 64};
   bool random_crop = true;
   double learning_rate = 1e-3;  // Adam's step size (the paper's 1e-4 is for 80 epochs).
-  // Adam's step size over the epochs (evaluator/depthnet/training_run.h): "cosine" decays it
-  // towards 0, so that the few epochs' nets settle instead of ending wherever the last steps of
-  // a large step size left them; "constant" is the paper's.
-  std::string lr_schedule = "cosine";
+  // Adam's step size over the epochs (evaluator/depthnet/training_run.h): "constant" (the
+  // paper's) or "cosine", decaying it towards 0. With cosine the quick profile's net seed 1 fit
+  // the training room better and the test rooms worse (coded L_dw delta1 0.18 against 0.28).
+  std::string lr_schedule = "constant";
   // Photometric augmentation (evaluator/depthnet/training_run.h): per-channel gains in
   // [1 - jitter, 1 + jitter] per sample and epoch; 0: none (the paper's).
   double photometric_jitter = 0.0;

@@ -146,7 +146,7 @@ TEST(PipelineConfig, ProfilesAndStrictKeys) {
   const PipelineConfig quick = PipelineConfig::ForProfile("quick");
   EXPECT_EQ(quick.crop, (std::array<int, 2>{64, 64}));
   EXPECT_TRUE(quick.random_crop);
-  EXPECT_EQ(quick.lr_schedule, "cosine");
+  EXPECT_EQ(quick.lr_schedule, "constant");
   // Quick trains on near views; paper on builtin:handheld's, as its test sequences.
   EXPECT_EQ(quick.Handheld(true).target_min_m, 0.5);
   EXPECT_EQ(quick.Handheld(true).seed, 3u);
@@ -270,6 +270,8 @@ PipelineRun TinyFullRun(const fs::path& out) {
   run.config.epochs = 1;
   run.config.batch = 2;
   run.config.trials = 2;
+  run.config.lr_schedule = "cosine";  // Not the defaults, to see them reach the nets.
+  run.config.photometric_jitter = 0.1;
   run.until = "figures";
   return run;
 }
@@ -321,9 +323,10 @@ TEST(Pipeline, EveryStageFillsEveryTableCellAndARerunSkipsThemAll) {
         "sequences/test_diningroom/trajectories/coded_ldw_trial2.txt",
         "sequences/test_diningroom/pred_depth_coded_l1/000005.exr", "nets/coded_ldw/best.pt"})
     EXPECT_TRUE(fs::exists(dir.path() / f)) << f;
-  // The nets train under the profile's schedule (the quick one's cosine).
-  EXPECT_EQ(ReadJsonFile(dir.path() / "nets/coded_ldw/config.json")["options"]["lr_schedule"],
-            "cosine");
+  // The nets train with the config's schedule and augmentation.
+  const nlohmann::json net = ReadJsonFile(dir.path() / "nets/coded_ldw/config.json")["options"];
+  EXPECT_EQ(net["lr_schedule"], "cosine");
+  EXPECT_EQ(net["photometric_jitter"], 0.1);
   for (const StageResult& s : RunQuietly(run))
     EXPECT_TRUE(s.skipped) << s.name;
   EXPECT_EQ(ReadTextFile(dir.path() / "tables.md"), tables);
