@@ -30,6 +30,7 @@ PipelineConfig PipelineConfig::ForProfile(const std::string& profile) {
   c.train_view_target_min_m = handheld.target_min_m;
   c.train_view_clearance_m = handheld.clearance_m;
   c.train_view_seed = -1;
+  c.train_view_fps = handheld.fps;
   return c;
 }
 
@@ -42,6 +43,7 @@ renderer::HandheldOptions PipelineConfig::Handheld(bool train) const {
   h.pitch_min_deg = train_view_pitch_min_deg;
   h.target_min_m = train_view_target_min_m;
   h.clearance_m = train_view_clearance_m;
+  h.fps = train_view_fps;
   return h;
 }
 
@@ -100,6 +102,8 @@ OptionTable<PipelineConfig> PipelineConfig::Table() {
         "Training views: distance kept from geometry, metres");
   t.Add("render.train_views.trajectory_seed", &C::train_view_seed,
         "Training views: seed of the path (-1: seed)");
+  t.Add("render.train_views.fps", &C::train_view_fps,
+        "Training views: frame rate of the path, frames per second (fewer: a longer walk)");
   t.Add("seed", &C::seed, "Seed of scenes, trajectories, samples and nets");
   t.Add("code.bank", &C::bank, "PSF bank file (empty: the published CodedVO bank)");
   t.Add("code.model", &C::model, "Coding model: layered or linear");

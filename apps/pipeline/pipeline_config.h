@@ -38,6 +38,10 @@ struct PipelineConfig {
   double train_view_target_min_m = 0.5;
   double train_view_clearance_m = 0.2;
   int train_view_seed = 3;
+  // The training paths' frame rate: at fewer frames per second the same frames spread over a
+  // longer walk, so a training sequence sees more of its room from more directions (at 30 fps,
+  // 384 frames are 13 s: about four look-at targets). The test sequences keep 30.
+  double train_view_fps = 30.0;
   // Code (optics/coded_image.h): the bank and model every sequence is coded with.
   std::string bank;               // PSF bank (.npy or .exr); empty: the published CodedVO bank.
   std::string model = "layered";  // Coding model: layered (the paper's) or linear.

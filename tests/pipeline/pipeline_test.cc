@@ -185,6 +185,12 @@ TEST(PipelineConfig, ProfilesAndStrictKeys) {
   EXPECT_EQ(views.Handheld(true).seed, 3u);
   EXPECT_EQ(views.Handheld(false).target_min_m, renderer::HandheldOptions().target_min_m);
   EXPECT_EQ(views.Handheld(false).seed, 4u);
+  views.train_view_fps = 2.0;
+  EXPECT_EQ(views.Handheld(true).fps, 2.0);
+  EXPECT_EQ(views.Handheld(false).fps, renderer::HandheldOptions().fps);
+  EXPECT_NE(ConfigError(R"({"render": {"train_views": {"fps": 0}}})")
+                .find("render.train_views: trajectory: fps must be positive"),
+            std::string::npos);
 }
 
 // bench/paper.json is the paper profile, key for key (the README points users to it).
@@ -239,6 +245,10 @@ TEST(Pipeline, RendersAndCodesThenSkipsEverythingUnchanged) {
   const std::vector<StageResult> views = RunQuietly(run);
   EXPECT_FALSE(views[0].skipped);
   EXPECT_TRUE(views[1].skipped) << views[1].name;
+  run.config.train_view_fps = 10.0;  // So does another frame rate of the training path.
+  const std::vector<StageResult> fps = RunQuietly(run);
+  EXPECT_FALSE(fps[0].skipped);
+  EXPECT_TRUE(fps[1].skipped) << fps[1].name;
   // A new model codes again without rendering again.
   run.config.model = "linear";
   const std::vector<StageResult> linear = RunQuietly(run);
