@@ -182,6 +182,40 @@ void SaveEpoch(Run& run) {
   WriteTextFileAtomically(run.dir / kRunLogFile, LogCsv(run.log));
 }
 
+// An epoch's random draws, each from (seed, epoch) alone: the order and flips, the crop places
+// and the photometric gains (empty without jitter).
+struct EpochDraws {
+  std::vector<std::pair<int, bool>> plan;
+  std::vector<CropPlace> places;
+  std::vector<std::vector<float>> gains;
+};
+
+EpochDraws DrawEpoch(const TrainingOptions& o, size_t count, int epoch) {
+  EpochDraws d;
+  d.plan = EpochPlan(count, o.net.seed, epoch, o.flip);
+  d.places = o.random_crop ? CropPlan(count, o.net.seed, epoch)
+                           : std::vector<CropPlace>(count);  // Every one at the centre.
+  if (o.photometric_jitter > 0)
+    d.gains = GainPlan(count, o.net.unet.input_channels, o.photometric_jitter, o.net.seed, epoch);
+  return d;
+}
+
+// The samples at plan positions [begin, end), cropped, flipped and scaled as drawn.
+std::vector<NetSample> LoadBatch(const std::vector<const TrainingSample*>& samples,
+                                 const EpochDraws& d, size_t begin, size_t end,
+                                 const TrainingOptions& o) {
+  std::vector<NetSample> batch;
+  for (size_t i = begin; i < end; ++i) {
+    batch.push_back(LoadNetSample(*samples[d.plan[i].first], o.size[0], o.size[1], d.places[i]));
+    if (d.plan[i].second) {
+      FlipLeftRight(&batch.back().input);
+      FlipLeftRight(&batch.back().depth_m);
+    }
+    if (!d.gains.empty()) ApplyGains(d.gains[i], &batch.back().input);
+  }
+  return batch;
+}
+
 TrainingRunSummary TrainEpochs(Run& run, DepthScorer* scorer, const TrainingHooks& hooks) {
   std::vector<const TrainingSample*> samples;
   for (const TrainingSet& set : run.data)
@@ -199,28 +233,14 @@ TrainingRunSummary TrainEpochs(Run& run, DepthScorer* scorer, const TrainingHook
     if (r.best && !run.val.empty() && !std::isnan(BestScore(r.val))) best = BestScore(r.val);
   int64_t samples_done = 0;
   for (int epoch = first_epoch; epoch < o.epochs; ++epoch) {
-    const auto plan = EpochPlan(samples.size(), o.net.seed, epoch, o.flip);
-    const std::vector<CropPlace> places =
-        o.random_crop ? CropPlan(samples.size(), o.net.seed, epoch)
-                      : std::vector<CropPlace>(samples.size());  // Every one at the centre.
     run.net->SetLearningRate(EpochLearningRate(o, epoch));
-    const std::vector<std::vector<float>> gains =
-        o.photometric_jitter > 0 ? GainPlan(samples.size(), o.net.unet.input_channels,
-                                            o.photometric_jitter, o.net.seed, epoch)
-                                 : std::vector<std::vector<float>>();
+    const EpochDraws draws = DrawEpoch(o, samples.size(), epoch);
     double total = 0.0;
     for (int b = 0; b < batches; ++b) {
       const auto batch_start = std::chrono::steady_clock::now();
-      std::vector<NetSample> batch;
-      for (size_t i = size_t(b) * o.batch; i < std::min(plan.size(), size_t(b + 1) * o.batch);
-           ++i) {
-        batch.push_back(LoadNetSample(*samples[plan[i].first], o.size[0], o.size[1], places[i]));
-        if (plan[i].second) {
-          FlipLeftRight(&batch.back().input);
-          FlipLeftRight(&batch.back().depth_m);
-        }
-        if (!gains.empty()) ApplyGains(gains[i], &batch.back().input);
-      }
+      const std::vector<NetSample> batch =
+          LoadBatch(samples, draws, size_t(b) * o.batch,
+                    std::min(samples.size(), size_t(b + 1) * o.batch), o);
       std::vector<const NetSample*> pointers;
       for (const NetSample& s : batch)
         pointers.push_back(&s);
