@@ -31,8 +31,7 @@ depthnet::TrainingOptions NetOptions(const PipelineConfig& c, const NetPlan& net
   o.epochs = c.epochs;
   o.size = c.crop;
   o.random_crop = c.random_crop;
-  o.lr_schedule =
-      ParseEnum(depthnet::kLearningRateScheduleNames, c.lr_schedule, "bench: train.lr_schedule");
+  o.lr_schedule = c.lr_schedule;
   o.photometric_jitter = c.photometric_jitter;
   o.Check();
   return o;

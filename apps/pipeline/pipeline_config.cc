@@ -73,8 +73,6 @@ void PipelineConfig::Check() const {
          "render.width x render.height");
   Ensure(!random_crop || crop[0] > 0, "bench: train.random_crop needs a train.crop size");
   Ensure(learning_rate > 0.0, "bench: train.learning_rate must be positive");
-  Ensure(lr_schedule == "constant" || lr_schedule == "cosine",
-         "bench: train.lr_schedule must be constant or cosine, got '" + lr_schedule + "'");
   Ensure(std::isfinite(photometric_jitter) && photometric_jitter >= 0 && photometric_jitter < 1,
          "bench: train.photometric_jitter must be in [0, 1)");
   Ensure(net_seed >= -1, "bench: train.seed must be >= 0 (or -1: the run's seed)");
@@ -116,8 +114,10 @@ OptionTable<PipelineConfig> PipelineConfig::Table() {
   t.Add("train.random_crop", &C::random_crop,
         "Crop at a random place per sample and epoch (false: the centre)");
   t.Add("train.learning_rate", &C::learning_rate, "Adam's learning rate");
-  t.Add("train.lr_schedule", &C::lr_schedule,
-        "Learning rate over the epochs: constant, or cosine towards 0");
+  t.AddEnum(
+      "train.lr_schedule", [](C& c) -> depthnet::LearningRateSchedule& { return c.lr_schedule; },
+      depthnet::kLearningRateScheduleNames,
+      "Learning rate over the epochs: constant, or cosine towards 0");
   t.Add("train.photometric_jitter", &C::photometric_jitter,
         "Per-channel input gains in [1 - jitter, 1 + jitter] per sample and epoch (0: none)");
   t.Add("train.seed", &C::net_seed,

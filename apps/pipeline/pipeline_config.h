@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/option_table.h"
+#include "evaluator/depthnet/training_run.h"
 #include "renderer/handheld_trajectory.h"
 
 namespace codedvo::apps {
@@ -62,7 +63,7 @@ struct PipelineConfig {
   // Adam's step size over the epochs (evaluator/depthnet/training_run.h): "constant" (the
   // paper's) or "cosine", decaying it towards 0. With cosine the quick profile's net seed 1 fit
   // the training room better and the test rooms worse (coded L_dw delta1 0.18 against 0.28).
-  std::string lr_schedule = "constant";
+  depthnet::LearningRateSchedule lr_schedule = depthnet::LearningRateSchedule::kConstant;
   // Photometric augmentation (evaluator/depthnet/training_run.h): per-channel gains in
   // [1 - jitter, 1 + jitter] per sample and epoch; 0: none (the paper's).
   double photometric_jitter = 0.0;

@@ -51,7 +51,8 @@ struct TrainingOptions {
   // cues such as the coded blur), while validation scores whole frames.
   bool random_crop = false;
   // Adam's step size over the epochs: constant (the paper's) or cosine, from net.learning_rate
-  // down towards 0 (the weights settle, so nets from different seeds differ less).
+  // down towards 0, so that the weights settle (in the quick bench profile they then fit the
+  // training room closer and the unseen rooms worse: README).
   LearningRateSchedule lr_schedule = LearningRateSchedule::kConstant;
   // Photometric augmentation: each channel of each training input is scaled by its own gain,
   // drawn uniformly from [1 - jitter, 1 + jitter] per sample and epoch, then clipped to [0, 1]

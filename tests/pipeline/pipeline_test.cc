@@ -142,11 +142,11 @@ TEST(PipelineConfig, ProfilesAndStrictKeys) {
   EXPECT_EQ(paper.trials, 5);
   EXPECT_EQ(paper.crop, (std::array<int, 2>{0, 0}));  // Whole frames.
   EXPECT_FALSE(paper.random_crop);
-  EXPECT_EQ(paper.lr_schedule, "constant");
+  EXPECT_EQ(paper.lr_schedule, depthnet::LearningRateSchedule::kConstant);
   const PipelineConfig quick = PipelineConfig::ForProfile("quick");
   EXPECT_EQ(quick.crop, (std::array<int, 2>{64, 64}));
   EXPECT_TRUE(quick.random_crop);
-  EXPECT_EQ(quick.lr_schedule, "constant");
+  EXPECT_EQ(quick.lr_schedule, depthnet::LearningRateSchedule::kConstant);
   // Quick trains on near views; paper on builtin:handheld's, as its test sequences.
   EXPECT_EQ(quick.Handheld(true).target_min_m, 0.5);
   EXPECT_EQ(quick.Handheld(true).seed, 3u);
@@ -280,7 +280,8 @@ PipelineRun TinyFullRun(const fs::path& out) {
   run.config.epochs = 1;
   run.config.batch = 2;
   run.config.trials = 2;
-  run.config.lr_schedule = "cosine";  // Not the defaults, to see them reach the nets.
+  run.config.lr_schedule =
+      depthnet::LearningRateSchedule::kCosine;  // Not the defaults, to see them reach the nets.
   run.config.photometric_jitter = 0.1;
   run.until = "figures";
   return run;
