@@ -75,6 +75,11 @@ codedvo_test(test_depthnet_cli SOURCES depthnet/cli_test.cc DEPS codedvo_core)
 target_compile_definitions(test_depthnet_cli PRIVATE
   CODEDVO_WITH_TORCH=$<BOOL:${CODEDVO_WITH_TORCH}>)
 if(CODEDVO_WITH_TORCH)
+  # scripts/blur_probe: does a coded net read the code? (issue 13). Skipped without the bank.
+  add_test(NAME blur_probe
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/depthnet/blur_probe_test.sh $<TARGET_FILE:codedvo>
+      ${PROJECT_SOURCE_DIR} ${CODEDVO_SHARED_DIR})
+  set_tests_properties(blur_probe PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
   codedvo_test(test_depthnet_torch SOURCES depthnet/torch_unet_test.cc depthnet/torch_training_test.cc
     DEPS codedvo_depthnet_torch)
 endif()
