@@ -39,10 +39,12 @@ out=$("$probe" "$codedvo" "$work/run/last.pt" "$work/seq" --bank "$bank" --frame
 echo "$out"
 [ "$(grep -cE '^ +[0-9.]+ m +[0-9.]+ m +\[[0-9.]+, [0-9.]+\]$' <<< "$out")" -eq 3 ] ||
   fail "expected three plane rows"
-grep -qE '^ +0\.70 m +0\.00 m' <<< "$out" && fail "the net predicts no depth: a test that cannot fail"
+grep -qE '^ +0\.70 m +0\.00 m' <<< "$out" &&
+  fail "the net predicts no depth: a test that cannot fail"
 grep -qE '^slope of log\(prediction\) on log\(plane depth\): -?[0-9]+\.[0-9]{2} ' <<< "$out" ||
   fail "no slope line"
-cmp -s "$work/probe/coded_0.7/000000.png" "$work/probe/coded_4.5/000000.png" &&
+coded=Codedphasecam-27Linear/000000.png
+cmp -s "$work/probe/plane_0.7/$coded" "$work/probe/plane_4.5/$coded" &&
   fail "the planes at 0.7 m and 4.5 m gave the same coded image"
 
 # 3. Bad usage: a non-zero exit and a message that names the problem.
